@@ -1,0 +1,369 @@
+//! The scenario file: a serde mirror of the TOML (DESIGN.md §4), with the paper's values
+//! (Ando et al. 2012, Table 1) as defaults and SI units throughout — the one exception is
+//! `fluid.ionic_strength`, given in mol/L as chemists write it (and as the paper does).
+//!
+//! Flow of a scenario: TOML text → [`overrides::apply`] (`--set table.key=value`) →
+//! [`Scenario`] (`deny_unknown_fields`) → [`Scenario::validate`] → [`setup::Setup`] with
+//! every derived number computed once.
+
+pub mod builtin;
+pub mod overrides;
+pub mod setup;
+mod validate;
+
+use serde::{Deserialize, Serialize};
+
+pub use validate::ConfigError;
+
+/// A whole scenario. Field names are the scenario keys; they are a contract with users.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Scenario {
+    /// Name of the run; the default output directory is `out/<name>`.
+    pub name: String,
+    /// Seed of every random stream of the run (thermal noise, feed positions).
+    pub seed: u64,
+    pub domain: Domain,
+    pub numerics: Numerics,
+    pub fluid: Fluid,
+    pub particles: Particles,
+    pub membrane: Membrane,
+    pub drive: Drive,
+    /// The protocol: stages run in order (`[[stage]]` in TOML).
+    pub stage: Vec<Stage>,
+    pub output: Output,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Scenario {
+            name: "paper-dm3".into(),
+            seed: 1,
+            domain: Domain::default(),
+            numerics: Numerics::default(),
+            fluid: Fluid::default(),
+            particles: Particles::default(),
+            membrane: Membrane::default(),
+            drive: Drive::default(),
+            stage: vec![Stage::default()],
+            output: Output::default(),
+        }
+    }
+}
+
+/// The box. x is the flow direction; y and z are periodic.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Domain {
+    /// Box size (Lx, Ly, Lz), m. Paper: (16d, 8d, 8d). Each must be a whole number of cells.
+    pub length: [f64; 3],
+}
+
+impl Default for Domain {
+    fn default() -> Self {
+        Domain {
+            length: [1.6e-6, 0.8e-6, 0.8e-6],
+        }
+    }
+}
+
+/// Everything that sets resolution and accuracy; the physics tables hold none of it, so a
+/// convergence study changes only `[numerics]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Numerics {
+    /// Cells per particle diameter; the cell size is h = particles.diameter / this. Paper: 9.
+    pub cells_per_diameter: u32,
+    /// Fluid time step, s. Paper: 0.4 ns.
+    pub dt: f64,
+    /// Width ξ of the smoothed profile φ = (1 + tanh(s/ξ))/2, in cells. Default 1.
+    pub interface_width: f64,
+    /// Sub-steps of (Crank–Nicolson viscosity + rigid forcing) per fluid step. 0 = automatic:
+    /// the count that puts the scheme's effective no-slip wall on the nominal surface of a
+    /// flat wall (see `fluid::wall_offset` and docs/numerics.md). 1 = the paper's plain scheme.
+    pub viscous_substeps: u32,
+    /// Safety factor on the particle sub-step (fraction of the Hertz contact time and of the
+    /// lubrication relaxation time). Used by the particle dynamics. Default 0.05.
+    pub particle_substep_safety: f64,
+    /// Lubrication cutoff gap h_c, in cells: below it the analytic near-field force is added.
+    /// Default 1 cell (the grid resolves larger gaps).
+    pub lubrication_cutoff: f64,
+    /// Smallest gap used in the lubrication force, as a fraction of the particle radius
+    /// (regularisation). Default 0.01.
+    pub lubrication_min_gap: f64,
+    /// A run stops as unstable when the advective CFL number max|v| dt / h exceeds this.
+    pub max_cfl: f64,
+}
+
+impl Default for Numerics {
+    fn default() -> Self {
+        Numerics {
+            cells_per_diameter: 9,
+            dt: 0.4e-9,
+            interface_width: 1.0,
+            viscous_substeps: 0,
+            particle_substep_safety: 0.05,
+            lubrication_cutoff: 1.0,
+            lubrication_min_gap: 0.01,
+            max_cfl: 0.5,
+        }
+    }
+}
+
+/// The solvent (water, Table 1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Fluid {
+    /// Density ρ, kg/m³.
+    pub density: f64,
+    /// Dynamic viscosity μ, Pa s.
+    pub viscosity: f64,
+    /// Temperature T, K.
+    pub temperature: f64,
+    /// Relative permittivity ε_r.
+    pub relative_permittivity: f64,
+    /// Ionic strength of the electrolyte, mol/L (the one non-SI key; 1e-4 mol/L = 0.1 mol/m³).
+    pub ionic_strength: f64,
+    /// Valence z of the (symmetric) electrolyte's ions.
+    pub valence: u32,
+    /// Landau–Lifshitz random stress on (Brownian motion). Not implemented yet: a run with it
+    /// on warns and runs deterministic.
+    pub thermal_fluctuations: bool,
+}
+
+impl Default for Fluid {
+    fn default() -> Self {
+        Fluid {
+            density: 1.0e3,
+            viscosity: 1.0e-3,
+            temperature: 293.15,
+            relative_permittivity: 80.0,
+            ionic_strength: 1.0e-4,
+            valence: 1,
+            thermal_fluctuations: true,
+        }
+    }
+}
+
+/// How the particles are placed at the start.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum InitialParticles {
+    /// `"random"`: at `particles.concentration` in the feed region, without overlap.
+    Keyword(String),
+    /// An explicit list of particles.
+    List(Vec<InitialParticle>),
+}
+
+/// One particle of an explicit initial list.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialParticle {
+    /// Centre, m.
+    pub position: [f64; 3],
+    /// Velocity, m/s.
+    #[serde(default)]
+    pub velocity: [f64; 3],
+}
+
+/// The colloid: alumina spheres (Table 1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Particles {
+    /// Diameter d, m. Sets the cell size through `numerics.cells_per_diameter`.
+    pub diameter: f64,
+    /// Density, kg/m³.
+    pub density: f64,
+    /// Young's modulus, Pa.
+    pub youngs_modulus: f64,
+    /// Poisson ratio.
+    pub poisson_ratio: f64,
+    /// Coulomb friction coefficient between particles.
+    pub friction: f64,
+    /// Zeta potential, V (used as the surface potential of the double layer).
+    pub zeta_potential: f64,
+    /// Hamaker constant, J.
+    pub hamaker: f64,
+    /// Volume concentration of the feed, fraction (0.05 = 5 %).
+    pub concentration: f64,
+    /// Normal restitution coefficient of a contact (not given in the paper). Default 0.5.
+    pub restitution: f64,
+    /// DLVO forces are evaluated at max(gap, this), m. Default 0.4 nm (a hydrated-layer
+    /// scale, below which continuum DLVO has no meaning).
+    pub min_separation: f64,
+    /// Initial particles: `"random"` or a list of `{ position, velocity }`.
+    pub initial: InitialParticles,
+}
+
+impl Default for Particles {
+    fn default() -> Self {
+        Particles {
+            diameter: 100e-9,
+            density: 3970.0,
+            youngs_modulus: 3.65e9,
+            poisson_ratio: 0.254,
+            friction: 0.1,
+            zeta_potential: -40e-3,
+            hamaker: 4.7e-20,
+            concentration: 0.05,
+            restitution: 0.5,
+            min_separation: 0.4e-9,
+            initial: InitialParticles::Keyword("random".into()),
+        }
+    }
+}
+
+/// The track-etched membrane: a slab with an `ny × nz` lattice of straight cylindrical pores.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Membrane {
+    /// Slab thickness, m. Paper: 4d.
+    pub thickness: f64,
+    /// Pore diameter d_m, m. Paper: 2.5d, 3d, 3.6d.
+    pub pore_diameter: f64,
+    /// Pores along y and z; each pore is centred in its lattice cell (Ly/ny × Lz/nz).
+    pub pores: [u32; 2],
+    /// x of the slab's mid-plane, m.
+    pub center_x: f64,
+    /// Density, kg/m³.
+    pub density: f64,
+    /// Young's modulus, Pa.
+    pub youngs_modulus: f64,
+    /// Poisson ratio.
+    pub poisson_ratio: f64,
+    /// Coulomb friction coefficient particle–membrane.
+    pub friction: f64,
+    /// Zeta potential, V.
+    pub zeta_potential: f64,
+}
+
+impl Default for Membrane {
+    fn default() -> Self {
+        Membrane {
+            thickness: 400e-9,
+            pore_diameter: 300e-9,
+            pores: [2, 2],
+            center_x: 800e-9,
+            density: 3970.0,
+            youngs_modulus: 3.65e9,
+            poisson_ratio: 0.254,
+            friction: 0.1,
+            zeta_potential: -40e-3,
+        }
+    }
+}
+
+/// The drive: a uniform pressure gradient D (body force −D on the fluid).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Drive {
+    /// D_x, Pa/m. Negative drives the flow towards +x. Paper: −2e11 (|D| Lx = 320 kPa).
+    pub pressure_gradient: f64,
+}
+
+impl Default for Drive {
+    fn default() -> Self {
+        Drive {
+            pressure_gradient: -2.0e11,
+        }
+    }
+}
+
+/// One stage of the protocol.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Stage {
+    pub name: String,
+    /// Duration, s.
+    pub duration: f64,
+    /// Multiplies the drive; −8 is the paper's backwash.
+    pub pressure_factor: f64,
+    /// Particles are fed at the feed face during this stage.
+    pub feed: bool,
+}
+
+impl Default for Stage {
+    fn default() -> Self {
+        Stage {
+            name: "filtration".into(),
+            duration: 30e-6,
+            pressure_factor: 1.0,
+            feed: true,
+        }
+    }
+}
+
+/// What is written and when.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Output {
+    /// Output directory; empty = `out/<name>`.
+    pub dir: String,
+    /// Interval of `timeseries.csv` rows, s.
+    pub every: f64,
+    /// Interval of VTK snapshots, s.
+    pub snapshot_every: f64,
+    /// Times of the particle-existence profiles, s.
+    pub existence_times: Vec<f64>,
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Output {
+            dir: String::new(),
+            every: 0.1e-6,
+            snapshot_every: 1e-6,
+            existence_times: vec![1e-6, 2e-6, 5e-6, 10e-6, 15e-6],
+        }
+    }
+}
+
+/// Reads a scenario from TOML text with `--set` overrides applied, and validates it.
+pub fn parse_scenario(text: &str, sets: &[String]) -> Result<Scenario, ConfigError> {
+    let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| ConfigError::Syntax {
+        message: e.to_string(),
+    })?;
+    for set in sets {
+        overrides::apply(&mut table, set)?;
+    }
+    let scenario: Scenario = Scenario::deserialize(table).map_err(|e| ConfigError::Syntax {
+        message: e.to_string(),
+    })?;
+    scenario.validate()?;
+    Ok(scenario)
+}
+
+/// Loads a scenario by built-in name or file path, applies `--set` overrides, validates.
+pub fn load_scenario(name_or_path: &str, sets: &[String]) -> Result<Scenario, ConfigError> {
+    let text = match builtin::get(name_or_path) {
+        Some(text) => text.to_string(),
+        None => std::fs::read_to_string(name_or_path).map_err(|e| ConfigError::File {
+            path: name_or_path.to_string(),
+            message: format!(
+                "{e} (not a built-in either; `foulsim scenarios` lists the built-ins)"
+            ),
+        })?,
+    };
+    parse_scenario(&text, sets)
+}
+
+impl Scenario {
+    /// The output directory: `output.dir`, or `out/<name>` when empty.
+    pub fn output_dir(&self) -> std::path::PathBuf {
+        if self.output.dir.is_empty() {
+            std::path::Path::new("out").join(&self.name)
+        } else {
+            self.output.dir.clone().into()
+        }
+    }
+
+    /// The fully resolved scenario as TOML (written as `scenario.toml` by a run).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a scenario always serialises")
+    }
+
+    /// Total duration of all stages, s.
+    pub fn total_duration(&self) -> f64 {
+        self.stage.iter().map(|s| s.duration).sum()
+    }
+}

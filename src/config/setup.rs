@@ -1,0 +1,178 @@
+//! Everything derived from a validated scenario, computed in one place and printed at the
+//! start of a run: grid, sub-steps, dimensionless numbers, closed-form references.
+
+use super::Scenario;
+use crate::constants::{
+    AVOGADRO, BOLTZMANN, ELEMENTARY_CHARGE, LITRES_PER_CUBIC_METRE, VACUUM_PERMITTIVITY,
+};
+use crate::fluid::wall_offset::{choose_substeps, SubstepChoice};
+use crate::geometry::MembraneGeometry;
+use crate::grid::Grid;
+use crate::references;
+
+/// Derived numbers of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scales {
+    /// Cell size h, m.
+    pub h: f64,
+    /// Kinematic viscosity ν, m²/s.
+    pub nu: f64,
+    /// Viscous CFL number ν dt / h² of the full step.
+    pub viscous_cfl: f64,
+    /// Transmembrane pressure |D| Lx at pressure factor 1, Pa.
+    pub transmembrane_pressure: f64,
+    /// Debye length κ⁻¹, m.
+    pub debye_length: f64,
+    /// κ a for the particles.
+    pub kappa_a: f64,
+    /// Dagan–Weinbaum–Pfeffer estimate of the clean flux, m/s.
+    pub flux_estimate: f64,
+    /// Particle Reynolds number d u_max / ν with u_max = 2 × the mean pore velocity of
+    /// the estimate (Poiseuille centre-line).
+    pub re_p: f64,
+    /// Advective CFL u_max dt / h of that estimate.
+    pub advective_cfl: f64,
+    /// Nominal porosity N π a² / (Ly Lz).
+    pub porosity_nominal: f64,
+}
+
+/// A validated scenario with its grid, sub-step choice and scales.
+#[derive(Debug, Clone)]
+pub struct Setup {
+    pub scenario: Scenario,
+    pub grid: Grid,
+    pub membrane: MembraneGeometry,
+    pub substeps: SubstepChoice,
+    pub scales: Scales,
+}
+
+/// Debye length κ⁻¹ = √(ε0 εr kT / (2 N_A e² z² I)), I in mol/m³.
+pub fn debye_length(f: &super::Fluid) -> f64 {
+    let ionic = f.ionic_strength * LITRES_PER_CUBIC_METRE;
+    let z = f64::from(f.valence);
+    (VACUUM_PERMITTIVITY * f.relative_permittivity * BOLTZMANN * f.temperature
+        / (2.0 * AVOGADRO * ELEMENTARY_CHARGE * ELEMENTARY_CHARGE * z * z * ionic))
+        .sqrt()
+}
+
+impl Setup {
+    /// Derives the setup of a scenario that passed `validate()`.
+    pub fn new(scenario: Scenario) -> Self {
+        let n = &scenario.numerics;
+        let h = scenario.particles.diameter / f64::from(n.cells_per_diameter);
+        let cells = |l: f64| (l / h).round() as usize;
+        let [lx, ly, lz] = scenario.domain.length;
+        let grid = Grid::new(cells(lx), cells(ly), cells(lz), h);
+        let membrane = MembraneGeometry::from_scenario(&scenario);
+        let nu = scenario.fluid.viscosity / scenario.fluid.density;
+        let substeps = choose_substeps(nu, n.dt, h, n.interface_width, n.viscous_substeps);
+        let grid_lengths = grid.lengths();
+        let tmp = scenario.drive.pressure_gradient.abs() * grid_lengths[0];
+        let debye = debye_length(&scenario.fluid);
+        let flux = references::dagan_membrane_flux(
+            tmp,
+            scenario.fluid.viscosity,
+            membrane.radius,
+            membrane.x1 - membrane.x0,
+            membrane.pore_count(),
+            ly * lz,
+        );
+        let pore_area = std::f64::consts::PI * membrane.radius * membrane.radius;
+        let mean_pore_velocity = flux * ly * lz / (membrane.pore_count() as f64 * pore_area);
+        let u_max = 2.0 * mean_pore_velocity;
+        let scales = Scales {
+            h,
+            nu,
+            viscous_cfl: nu * n.dt / (h * h),
+            transmembrane_pressure: tmp,
+            debye_length: debye,
+            kappa_a: 0.5 * scenario.particles.diameter / debye,
+            flux_estimate: flux,
+            re_p: scenario.particles.diameter * u_max / nu,
+            advective_cfl: u_max * n.dt / h,
+            porosity_nominal: membrane.nominal_porosity(),
+        };
+        Setup {
+            scenario,
+            grid,
+            membrane,
+            substeps,
+            scales,
+        }
+    }
+
+    /// Interface width ξ, m.
+    pub fn interface_width(&self) -> f64 {
+        self.scenario.numerics.interface_width * self.scales.h
+    }
+
+    /// The derived numbers, one per line, for the start of a run.
+    pub fn describe(&self, porosity_built: f64) -> String {
+        let g = &self.grid;
+        let s = &self.scales;
+        let sc = &self.scenario;
+        let k = &self.substeps;
+        [
+            format!("scenario         {}", sc.name),
+            format!(
+                "cells            {} × {} × {} = {} (h = d/{} = {:.3} nm)",
+                g.nx,
+                g.ny,
+                g.nz,
+                g.cells(),
+                sc.numerics.cells_per_diameter,
+                s.h * 1e9
+            ),
+            format!(
+                "time step        {:.3} ns; {} viscous sub-step(s), ν τ/h² = {:.3} (flat-wall offset {:+.3} cells)",
+                sc.numerics.dt * 1e9,
+                k.count,
+                k.c,
+                k.offset_cells
+            ),
+            format!("viscous CFL      ν dt/h² = {:.3}", s.viscous_cfl),
+            format!(
+                "Re_p (estimate)  {:.3} (advective CFL {:.3})",
+                s.re_p, s.advective_cfl
+            ),
+            format!(
+                "pressure         ΔP = |D| Lx = {:.1} kPa",
+                s.transmembrane_pressure * 1e-3
+            ),
+            format!(
+                "Debye length     {:.2} nm (κa = {:.2})",
+                s.debye_length * 1e9,
+                s.kappa_a
+            ),
+            format!(
+                "porosity         {:.4} as built (nominal {:.4})",
+                porosity_built, s.porosity_nominal
+            ),
+            format!(
+                "flux reference   {:.4} m/s (Dagan–Weinbaum–Pfeffer, isolated pores)",
+                s.flux_estimate
+            ),
+        ]
+        .join("\n")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_debye_length_is_30_nm() {
+        // DESIGN.md §2: ≈ 30.5 nm for Table 1 (1e-4 mol/L, 1:1, εr = 80, 293.15 K).
+        let d = debye_length(&crate::config::Fluid::default());
+        assert!((d - 30.45e-9).abs() < 0.1e-9, "{d}");
+    }
+
+    #[test]
+    fn paper_grid_is_144_72_72() {
+        let s = Setup::new(Scenario::default());
+        assert_eq!((s.grid.nx, s.grid.ny, s.grid.nz), (144, 72, 72));
+        assert!((s.scales.viscous_cfl - 3.24).abs() < 0.01);
+        assert!((s.scales.porosity_nominal - 0.441).abs() < 0.001);
+    }
+}

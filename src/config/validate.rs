@@ -1,0 +1,265 @@
+//! Checks of a scenario before any work starts. Every error names the key, the value and
+//! what was expected.
+
+use super::{InitialParticles, Scenario};
+
+/// What is wrong with a scenario. The CLI exits with code 2 on any of these.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum ConfigError {
+    #[error("scenario key `{key}` = {value}: expected {expected}")]
+    Value {
+        key: String,
+        value: String,
+        expected: String,
+    },
+    #[error("scenario file: {message}")]
+    Syntax { message: String },
+    #[error("cannot read scenario `{path}`: {message}")]
+    File { path: String, message: String },
+    #[error("--set {set}: {message}")]
+    Override { set: String, message: String },
+}
+
+fn bad(key: &str, value: impl std::fmt::Display, expected: &str) -> ConfigError {
+    ConfigError::Value {
+        key: key.to_string(),
+        value: value.to_string(),
+        expected: expected.to_string(),
+    }
+}
+
+fn positive(key: &str, v: f64, unit: &str) -> Result<(), ConfigError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(bad(key, v, &format!("a positive finite number ({unit})")))
+    }
+}
+
+fn in_range(key: &str, v: f64, lo: f64, hi: f64, what: &str) -> Result<(), ConfigError> {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(bad(key, v, what))
+    }
+}
+
+/// Relative tolerance for "a whole number of cells": lengths come from decimal input.
+const WHOLE_CELLS_TOLERANCE: f64 = 1e-6;
+
+impl Scenario {
+    /// Validates every key; the first problem found is returned.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if self.name.trim().is_empty() {
+            return Err(bad("name", "\"\"", "a non-empty name"));
+        }
+        let n = &self.numerics;
+        if n.cells_per_diameter < 2 {
+            return Err(bad(
+                "numerics.cells_per_diameter",
+                n.cells_per_diameter,
+                "an integer of at least 2",
+            ));
+        }
+        positive("numerics.dt", n.dt, "s")?;
+        in_range(
+            "numerics.interface_width",
+            n.interface_width,
+            0.25,
+            4.0,
+            "a width between 0.25 and 4 cells",
+        )?;
+        in_range(
+            "numerics.particle_substep_safety",
+            n.particle_substep_safety,
+            1e-4,
+            1.0,
+            "a fraction in (0, 1]",
+        )?;
+        positive("numerics.lubrication_cutoff", n.lubrication_cutoff, "cells")?;
+        in_range(
+            "numerics.lubrication_min_gap",
+            n.lubrication_min_gap,
+            1e-6,
+            0.5,
+            "a fraction of the radius in [1e-6, 0.5]",
+        )?;
+        positive("numerics.max_cfl", n.max_cfl, "dimensionless")?;
+
+        let f = &self.fluid;
+        positive("fluid.density", f.density, "kg/m³")?;
+        positive("fluid.viscosity", f.viscosity, "Pa s")?;
+        positive("fluid.temperature", f.temperature, "K")?;
+        positive("fluid.relative_permittivity", f.relative_permittivity, "-")?;
+        positive("fluid.ionic_strength", f.ionic_strength, "mol/L")?;
+        if f.valence == 0 {
+            return Err(bad("fluid.valence", 0, "a positive integer"));
+        }
+
+        let p = &self.particles;
+        positive("particles.diameter", p.diameter, "m")?;
+        positive("particles.density", p.density, "kg/m³")?;
+        positive("particles.youngs_modulus", p.youngs_modulus, "Pa")?;
+        in_range(
+            "particles.poisson_ratio",
+            p.poisson_ratio,
+            -0.999,
+            0.4999,
+            "a Poisson ratio in (-1, 0.5)",
+        )?;
+        in_range("particles.friction", p.friction, 0.0, 10.0, "a coefficient ≥ 0")?;
+        in_range(
+            "particles.zeta_potential",
+            p.zeta_potential,
+            -1.0,
+            1.0,
+            "a potential in V between -1 and 1 (e.g. -40e-3)",
+        )?;
+        in_range("particles.hamaker", p.hamaker, 0.0, 1e-17, "a Hamaker constant in J, ≥ 0")?;
+        in_range(
+            "particles.concentration",
+            p.concentration,
+            0.0,
+            0.6,
+            "a volume fraction in [0, 0.6]",
+        )?;
+        if !(p.restitution > 0.0 && p.restitution <= 1.0) {
+            return Err(bad(
+                "particles.restitution",
+                p.restitution,
+                "a restitution coefficient in (0, 1]",
+            ));
+        }
+        positive("particles.min_separation", p.min_separation, "m")?;
+        if let InitialParticles::Keyword(k) = &p.initial {
+            if k != "random" {
+                return Err(bad(
+                    "particles.initial",
+                    format!("\"{k}\""),
+                    "\"random\" or a list of { position = [x, y, z], velocity = [..] }",
+                ));
+            }
+        }
+
+        let h = p.diameter / f64::from(n.cells_per_diameter);
+        let axes = ["x", "y", "z"];
+        for (a, &len) in self.domain.length.iter().enumerate() {
+            let key = format!("domain.length[{a}] ({})", axes[a]);
+            positive(&key, len, "m")?;
+            let cells = len / h;
+            if (cells - cells.round()).abs() > WHOLE_CELLS_TOLERANCE * cells.max(1.0)
+                || cells.round() < 2.0
+            {
+                return Err(bad(
+                    &key,
+                    len,
+                    &format!(
+                        "a whole number (≥ 2) of cells of h = d/{} = {:.4e} m; it is {:.4} cells",
+                        n.cells_per_diameter, h, cells
+                    ),
+                ));
+            }
+        }
+        let [lx, ly, lz] = self.domain.length;
+        for (a, &len) in [ly, lz].iter().enumerate() {
+            let cells = (len / h).round() as usize;
+            if cells % 2 != 0 {
+                return Err(bad(
+                    &format!("domain.length[{}] ({})", a + 1, axes[a + 1]),
+                    len,
+                    "an even number of cells in the periodic directions (FFT symmetry)",
+                ));
+            }
+        }
+
+        let m = &self.membrane;
+        positive("membrane.thickness", m.thickness, "m")?;
+        positive("membrane.pore_diameter", m.pore_diameter, "m")?;
+        let x0 = m.center_x - 0.5 * m.thickness;
+        let x1 = m.center_x + 0.5 * m.thickness;
+        let slack = 1e-9 * lx;
+        if !(m.center_x.is_finite() && x0 >= -slack && x1 <= lx + slack) {
+            return Err(bad(
+                "membrane.center_x",
+                m.center_x,
+                &format!(
+                    "a membrane inside the domain: center_x ± thickness/2 = [{x0:.4e}, {x1:.4e}] m must lie in [0, {lx:.4e}] m"
+                ),
+            ));
+        }
+        if m.pores[0] == 0 || m.pores[1] == 0 {
+            return Err(bad(
+                "membrane.pores",
+                format!("{:?}", m.pores),
+                "at least one pore along y and along z, e.g. [2, 2]",
+            ));
+        }
+        let pitch = (ly / f64::from(m.pores[0])).min(lz / f64::from(m.pores[1]));
+        if m.pore_diameter >= pitch {
+            return Err(bad(
+                "membrane.pore_diameter",
+                m.pore_diameter,
+                &format!(
+                    "a pore narrower than its lattice cell ({pitch:.4e} m for pores = {:?} in {ly:.3e} × {lz:.3e} m), so that pores do not overlap",
+                    m.pores
+                ),
+            ));
+        }
+        positive("membrane.density", m.density, "kg/m³")?;
+        positive("membrane.youngs_modulus", m.youngs_modulus, "Pa")?;
+        in_range(
+            "membrane.poisson_ratio",
+            m.poisson_ratio,
+            -0.999,
+            0.4999,
+            "a Poisson ratio in (-1, 0.5)",
+        )?;
+        in_range("membrane.friction", m.friction, 0.0, 10.0, "a coefficient ≥ 0")?;
+        in_range(
+            "membrane.zeta_potential",
+            m.zeta_potential,
+            -1.0,
+            1.0,
+            "a potential in V between -1 and 1",
+        )?;
+
+        if !self.drive.pressure_gradient.is_finite() {
+            return Err(bad(
+                "drive.pressure_gradient",
+                self.drive.pressure_gradient,
+                "a finite pressure gradient in Pa/m",
+            ));
+        }
+
+        if self.stage.is_empty() {
+            return Err(bad("stage", "[]", "at least one [[stage]]"));
+        }
+        for (i, s) in self.stage.iter().enumerate() {
+            if s.name.trim().is_empty() {
+                return Err(bad(&format!("stage[{i}].name"), "\"\"", "a non-empty name"));
+            }
+            positive(&format!("stage[{i}].duration"), s.duration, "s")?;
+            if !s.pressure_factor.is_finite() {
+                return Err(bad(
+                    &format!("stage[{i}].pressure_factor"),
+                    s.pressure_factor,
+                    "a finite factor",
+                ));
+            }
+        }
+
+        let o = &self.output;
+        positive("output.every", o.every, "s")?;
+        positive("output.snapshot_every", o.snapshot_every, "s")?;
+        for (i, &t) in o.existence_times.iter().enumerate() {
+            if !(t.is_finite() && t >= 0.0) {
+                return Err(bad(
+                    &format!("output.existence_times[{i}]"),
+                    t,
+                    "a time ≥ 0 in s",
+                ));
+            }
+        }
+        Ok(())
+    }
+}

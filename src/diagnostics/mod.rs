@@ -1,0 +1,8 @@
+//! Diagnostics of a run (DESIGN.md §5): permeate flux, total and per pore, resistance,
+//! steadiness, and the health checks that stop an unstable run.
+
+pub mod flux;
+pub mod steady;
+
+pub use flux::FluxProbe;
+pub use steady::SteadyDetector;

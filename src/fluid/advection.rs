@@ -1,0 +1,161 @@
+//! Advection `(v·∇)v`, written in divergence form `∇·(v v)` (equal for ∇·v = 0) with
+//! second-order central differences on the staggered grid (Harlow & Welch 1965; the
+//! "divergence" form of Morinishi et al., J. Comput. Phys. 143 (1998) 90).
+//!
+//! Why this one: it is second order like the rest of the scheme, it conserves momentum
+//! exactly, and at the paper's cell Reynolds number (u h / ν ≈ 0.03) and advective CFL
+//! (≈ 0.1) explicit Euler on it is stable with margin; upwinding would add numerical
+//! viscosity of order u h / 2 — about 1.5 % of ν here, but it would also break the
+//! fluctuation–dissipation balance of the thermal noise. The term is advanced explicitly
+//! (forward Euler, as the paper) and weighted by (1 − φ) by the caller.
+//!
+//! Ghosts at the x ends: u mirrors (∂u/∂x = 0), v and w are antisymmetric (zero on the face).
+
+use rayon::prelude::*;
+
+use crate::grid::{wrap_next, wrap_prev, Grid};
+use crate::operators::Velocity;
+
+/// Writes `∇·(v v)` into `out` (same staggering as `vel`), m/s².
+pub fn advection(g: &Grid, vel: &Velocity, out: &mut Velocity) {
+    let (nx, ny, nz) = (g.nx, g.ny, g.nz);
+    let inv_h = 1.0 / g.h;
+    let (u, v, w) = (&vel.u, &vel.v, &vel.w);
+    let id = |i: usize, j: usize, k: usize| (i * ny + j) * nz + k;
+    // u at cell centre i (average of faces i, i+1); i in −1 ..= nx by the mirror.
+    let u_center = |i: isize, j: usize, k: usize| -> f64 {
+        let i = i.clamp(0, nx as isize - 1) as usize;
+        0.5 * (u[id(i, j, k)] + u[id(i + 1, j, k)])
+    };
+    // v (or w) of cell i, with the antisymmetric ghost beyond the ends.
+    let cell_value = |a: &[f64], i: isize, j: usize, k: usize| -> f64 {
+        if i < 0 {
+            -a[id(0, j, k)]
+        } else if i >= nx as isize {
+            -a[id(nx - 1, j, k)]
+        } else {
+            a[id(i as usize, j, k)]
+        }
+    };
+    // Fluxes on the edges: x–y edge at (i h, j h, (k+½)h) carries u v; x–z edge carries u w.
+    let edge_uv = |i: usize, j: usize, k: usize| -> f64 {
+        let jm = wrap_prev(j, ny);
+        let uy = 0.5 * (u[id(i, jm, k)] + u[id(i, j, k)]);
+        let vx = 0.5 * (cell_value(v, i as isize - 1, j, k) + cell_value(v, i as isize, j, k));
+        uy * vx
+    };
+    let edge_uw = |i: usize, j: usize, k: usize| -> f64 {
+        let km = wrap_prev(k, nz);
+        let uz = 0.5 * (u[id(i, j, km)] + u[id(i, j, k)]);
+        let wx = 0.5 * (cell_value(w, i as isize - 1, j, k) + cell_value(w, i as isize, j, k));
+        uz * wx
+    };
+    // y–z edge at ((i+½)h, j h, k h) carries v w.
+    let edge_vw = |i: usize, j: usize, k: usize| -> f64 {
+        let jm = wrap_prev(j, ny);
+        let km = wrap_prev(k, nz);
+        let vz = 0.5 * (v[id(i, j, km)] + v[id(i, j, k)]);
+        let wy = 0.5 * (w[id(i, jm, k)] + w[id(i, j, k)]);
+        vz * wy
+    };
+
+    out.u
+        .par_chunks_mut(g.plane_len())
+        .enumerate()
+        .for_each(|(i, plane)| {
+            for j in 0..ny {
+                let jp = wrap_next(j, ny);
+                for k in 0..nz {
+                    let kp = wrap_next(k, nz);
+                    let right = u_center(i as isize, j, k);
+                    let left = u_center(i as isize - 1, j, k);
+                    let xx = if i == 0 || i == nx {
+                        0.0 // ∂(uu)/∂x = 0 on the end faces (mirror)
+                    } else {
+                        right * right - left * left
+                    };
+                    let xy = edge_uv(i, jp, k) - edge_uv(i, j, k);
+                    let xz = edge_uw(i, j, kp) - edge_uw(i, j, k);
+                    plane[j * nz + k] = (xx + xy + xz) * inv_h;
+                }
+            }
+        });
+    out.v
+        .par_chunks_mut(g.plane_len())
+        .enumerate()
+        .for_each(|(i, plane)| {
+            for j in 0..ny {
+                let jm = wrap_prev(j, ny);
+                let jp = wrap_next(j, ny);
+                for k in 0..nz {
+                    let kp = wrap_next(k, nz);
+                    let vc = 0.5 * (v[id(i, j, k)] + v[id(i, jp, k)]);
+                    let vm = 0.5 * (v[id(i, jm, k)] + v[id(i, j, k)]);
+                    let yx = edge_uv(i + 1, j, k) - edge_uv(i, j, k);
+                    let yz = edge_vw(i, j, kp) - edge_vw(i, j, k);
+                    plane[j * nz + k] = (yx + vc * vc - vm * vm + yz) * inv_h;
+                }
+            }
+        });
+    out.w
+        .par_chunks_mut(g.plane_len())
+        .enumerate()
+        .for_each(|(i, plane)| {
+            for j in 0..ny {
+                let jp = wrap_next(j, ny);
+                for k in 0..nz {
+                    let km = wrap_prev(k, nz);
+                    let kp = wrap_next(k, nz);
+                    let wc = 0.5 * (w[id(i, j, k)] + w[id(i, j, kp)]);
+                    let wm = 0.5 * (w[id(i, j, km)] + w[id(i, j, k)]);
+                    let zx = edge_uw(i + 1, j, k) - edge_uw(i, j, k);
+                    let zy = edge_vw(i, jp, k) - edge_vw(i, j, k);
+                    plane[j * nz + k] = (zx + zy + wc * wc - wm * wm) * inv_h;
+                }
+            }
+        });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::Location;
+
+    /// A periodic shear wave u = U sin(2π y / Ly), v = w = 0 is a steady Euler solution:
+    /// (v·∇)v = u ∂u/∂x = 0. A uniform stream plus a wave in z, u = U0, w = W sin(2π x/Lx)…
+    /// is not periodic in x here, so the test uses the exact discrete identity instead.
+    #[test]
+    fn shear_wave_has_no_advection() {
+        let g = Grid::new(8, 16, 8, 0.1);
+        let ly = g.lengths()[1];
+        let mut vel = Velocity::zeros(&g);
+        vel.u = g.sample(Location::FaceX, |p| (2.0 * std::f64::consts::PI * p[1] / ly).sin());
+        let mut out = Velocity::zeros(&g);
+        advection(&g, &vel, &mut out);
+        assert!(out.max_abs() < 1e-12);
+    }
+
+    /// Second-order accuracy on a smooth field: v = (0, sin(2πz/Lz), 0) advected by
+    /// w = cos(2πy/Ly): ∂(vw)/∂z-type terms against the closed form.
+    #[test]
+    fn converges_at_second_order() {
+        let err = |n: usize| {
+            let g = Grid::new(4, n, n, 1.0 / n as f64);
+            let tau = 2.0 * std::f64::consts::PI;
+            let mut vel = Velocity::zeros(&g);
+            vel.v = g.sample(Location::FaceY, |p| (tau * p[2]).sin());
+            vel.w = g.sample(Location::FaceZ, |p| (tau * p[1]).cos());
+            let mut out = Velocity::zeros(&g);
+            advection(&g, &vel, &mut out);
+            // Exact: (v·∇)v for v-component = w ∂v/∂z = cos(τy) τ cos(τz); ∇·(vv) equals it.
+            let exact = g.sample(Location::FaceY, |p| (tau * p[1]).cos() * tau * (tau * p[2]).cos());
+            out.v
+                .iter()
+                .zip(&exact)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+        };
+        let (e1, e2) = (err(16), err(32));
+        let order = (e1 / e2).log2();
+        assert!((order - 2.0).abs() < 0.2, "order {order} ({e1:.3e}, {e2:.3e})");
+    }
+}

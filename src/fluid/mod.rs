@@ -1,0 +1,186 @@
+//! The incompressible fluid step with rigid bodies forced through their smoothed profile
+//! (paper §2.1, DESIGN.md §2 "Coupling"). One step of length dt:
+//!
+//! 1. explicit terms `f = (1 − φ)(−∇·(v v) − D/ρ [+ ∇·S/ρ])` on the faces (paper Eq. 6: they
+//!    act on the fluid, not inside the bodies);
+//! 2. predictor pressure: `∇²p* = ρ ∇·f`, `f̃ = f − ∇p*/ρ` (divergence-free drive);
+//! 3. K sub-steps of τ = dt/K: Crank–Nicolson viscosity on the whole field,
+//!    `(1 − ν τ/2 ∇²) v' = (1 + ν τ/2 ∇²) v + τ f̃`, each but the last followed by the rigid
+//!    forcing `v ← v + φ (v_p − v)`; the last one's result is the predictor v*
+//!    (K = 1 is the paper's scheme; K > 1 moves the effective wall onto the nominal surface,
+//!    see [`wall_offset`]);
+//! 4. corrector: `v** = v* + φ (v_p − v*)`, `∇²p' = (ρ/dt) ∇·v**`,
+//!    `v^{n+1} = v** − (dt/ρ) ∇p'`, and `p = p* + p'`.
+//!
+//! Every linear solve is direct (FFT in y, z; tridiagonal in x). Crank–Nicolson and the
+//! projections commute with the divergence under the boundary conditions used (see
+//! `operators`), so ∇·v^{n+1} is zero to round-off.
+
+pub mod advection;
+pub mod forcing;
+pub mod wall_offset;
+
+use rayon::prelude::*;
+
+use crate::grid::{Grid, Location};
+use crate::operators::{add_gradient, divergence_center, Velocity};
+use crate::solver::{SpectralSolver, XBoundary};
+
+pub use forcing::RigidForcing;
+
+/// Fluid properties and step parameters the solver needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FluidParams {
+    /// Density ρ, kg/m³.
+    pub density: f64,
+    /// Kinematic viscosity ν = μ/ρ, m²/s.
+    pub kinematic_viscosity: f64,
+    /// Fluid step dt, s.
+    pub dt: f64,
+    /// Viscous + forcing sub-steps per step.
+    pub substeps: u32,
+}
+
+/// State and work arrays of the fluid.
+pub struct FluidSolver {
+    pub grid: Grid,
+    pub params: FluidParams,
+    /// Velocity, m/s.
+    pub velocity: Velocity,
+    /// Pressure perturbation p = p* + p' (the drive's linear part D·x excluded), Pa.
+    pub pressure: Vec<f64>,
+    /// Predictor pressure p* of the last step, Pa.
+    pub pressure_predictor: Vec<f64>,
+    poisson: SpectralSolver,
+    helmholtz_normal: SpectralSolver,
+    helmholtz_tangential: SpectralSolver,
+    explicit: Velocity,
+    rhs: Vec<f64>,
+    solution: Vec<f64>,
+    cell_scratch: Vec<f64>,
+    pressure_corrector: Vec<f64>,
+}
+
+impl FluidSolver {
+    pub fn new(grid: Grid, params: FluidParams) -> Self {
+        let (nx, ny, nz, h) = (grid.nx, grid.ny, grid.nz, grid.h);
+        let alpha = 0.5 * params.kinematic_viscosity * params.dt / f64::from(params.substeps);
+        FluidSolver {
+            velocity: Velocity::zeros(&grid),
+            pressure: grid.zeros(Location::Center),
+            pressure_predictor: grid.zeros(Location::Center),
+            poisson: SpectralSolver::new(nx, ny, nz, h, XBoundary::DirichletAtFace, 0.0, 1.0),
+            helmholtz_normal: SpectralSolver::new(
+                nx + 1,
+                ny,
+                nz,
+                h,
+                XBoundary::NeumannAtNode,
+                1.0,
+                -alpha,
+            ),
+            helmholtz_tangential: SpectralSolver::new(
+                nx,
+                ny,
+                nz,
+                h,
+                XBoundary::DirichletAtFace,
+                1.0,
+                -alpha,
+            ),
+            explicit: Velocity::zeros(&grid),
+            rhs: grid.zeros(Location::FaceX),
+            solution: grid.zeros(Location::FaceX),
+            cell_scratch: grid.zeros(Location::Center),
+            pressure_corrector: grid.zeros(Location::Center),
+            grid,
+            params,
+        }
+    }
+
+    /// One fluid step under body acceleration `accel_x` (= −D_x/ρ, m/s²) with the rigid
+    /// bodies of `forcing`. Infallible: instability is detected by the caller's checks.
+    pub fn step(&mut self, accel_x: f64, forcing: &RigidForcing) {
+        let g = self.grid.clone();
+        let FluidParams {
+            density: rho,
+            kinematic_viscosity: _,
+            dt,
+            substeps,
+        } = self.params;
+
+        // 1. Explicit terms, weighted by (1 − φ).
+        advection::advection(&g, &self.velocity, &mut self.explicit);
+        let body = [accel_x, 0.0, 0.0];
+        for (c, f) in self.explicit.components_mut().into_iter().enumerate() {
+            let phi = &forcing.phi[c];
+            let b = body[c];
+            f.par_iter_mut().zip(phi.par_iter()).for_each(|(f, &p)| {
+                *f = (1.0 - p) * (b - *f);
+            });
+        }
+        // Hook: the random stress divergence (∇·S/ρ, weighted alike) is added here.
+
+        // 2. Predictor pressure makes the explicit drive divergence-free.
+        divergence_center(&g, &self.explicit, &mut self.cell_scratch);
+        self.cell_scratch.par_iter_mut().for_each(|d| *d *= rho);
+        self.poisson
+            .solve(&self.cell_scratch, &mut self.pressure_predictor);
+        add_gradient(&g, &self.pressure_predictor, -1.0 / rho, &mut self.explicit);
+
+        // 3. Viscous sub-steps with the rigid forcing between them.
+        let tau = dt / f64::from(substeps);
+        for s in 0..substeps {
+            self.crank_nicolson(tau);
+            if s + 1 < substeps {
+                forcing.apply(&mut self.velocity);
+            }
+        }
+
+        // 4. Corrector: force the bodies, project with p'.
+        forcing.apply(&mut self.velocity);
+        divergence_center(&g, &self.velocity, &mut self.cell_scratch);
+        let scale = rho / dt;
+        self.cell_scratch.par_iter_mut().for_each(|d| *d *= scale);
+        self.poisson
+            .solve(&self.cell_scratch, &mut self.pressure_corrector);
+        add_gradient(&g, &self.pressure_corrector, -dt / rho, &mut self.velocity);
+        self.pressure
+            .par_iter_mut()
+            .zip(self.pressure_predictor.par_iter().zip(&self.pressure_corrector))
+            .for_each(|(p, (a, b))| *p = a + b);
+    }
+
+    /// v ← CN step of τ with drive f̃: v' = 2 (1 − ατ∇²)⁻¹ (v + τ f̃/2) − v.
+    fn crank_nicolson(&mut self, tau: f64) {
+        let half_tau = 0.5 * tau;
+        let comps: [(&mut Vec<f64>, &Vec<f64>, bool); 3] = [
+            (&mut self.velocity.u, &self.explicit.u, true),
+            (&mut self.velocity.v, &self.explicit.v, false),
+            (&mut self.velocity.w, &self.explicit.w, false),
+        ];
+        for (vel, drive, normal) in comps {
+            let n = vel.len();
+            let rhs = &mut self.rhs[..n];
+            rhs.par_iter_mut()
+                .zip(vel.par_iter().zip(drive.par_iter()))
+                .for_each(|(r, (v, f))| *r = v + half_tau * f);
+            let sol = &mut self.solution[..n];
+            if normal {
+                self.helmholtz_normal.solve(rhs, sol);
+            } else {
+                self.helmholtz_tangential.solve(rhs, sol);
+            }
+            vel.par_iter_mut()
+                .zip(sol.par_iter())
+                .for_each(|(v, y)| *v = 2.0 * y - *v);
+        }
+    }
+
+    /// Flow rate through x-face plane i, m³/s.
+    pub fn plane_flow(&self, i: usize) -> f64 {
+        let g = &self.grid;
+        let plane = &self.velocity.u[i * g.plane_len()..(i + 1) * g.plane_len()];
+        plane.iter().sum::<f64>() * g.h * g.h
+    }
+}

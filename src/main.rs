@@ -1,0 +1,168 @@
+//! The `foulsim` command line: a thin layer over the library.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use foulsim::config::{builtin::BUILTINS, load_scenario, setup::Setup, ConfigError};
+use foulsim::validation;
+
+#[derive(Parser)]
+#[command(name = "foulsim", version, about = "Particle-resolved simulation of fouling and backwash in dead-end microfiltration")]
+struct Cli {
+    /// Worker threads (default: RAYON_NUM_THREADS or all cores).
+    #[arg(long, global = true)]
+    threads: Option<usize>,
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scenario (a built-in name or a TOML file).
+    Run {
+        scenario: String,
+        /// Output directory (default: output.dir or out/<name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override a scenario key, read as TOML: --set numerics.cells_per_diameter=6
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+    },
+    /// List the built-in scenarios.
+    Scenarios,
+    /// Run the physics checks and print measured against reference (exit 1 on a failure).
+    ///
+    /// Cases: solvers (direct solvers vs manufactured solutions), poiseuille (endless pore
+    /// vs Hagen–Poiseuille at d/R, d/1.5R, d/2R; R = --resolution, default 6),
+    /// clean-membrane (the paper's three membranes vs Dagan–Weinbaum–Pfeffer at
+    /// d/--resolution, default 9).
+    Validate {
+        /// Cases to run (default: all).
+        cases: Vec<String>,
+        /// Print one JSON object per check instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// Cells per particle diameter (see the case list above).
+        #[arg(long)]
+        resolution: Option<u32>,
+    },
+    /// Time one clean fluid step (median), 1 and 2 threads, plain and automatic sub-steps.
+    Bench {
+        /// Scenario whose grid is timed (default: clean-dm3, the paper grid).
+        #[arg(default_value = "clean-dm3")]
+        scenario: String,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Timed steps per configuration.
+        #[arg(long, default_value_t = 20)]
+        steps: usize,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    if let Some(n) = cli.threads {
+        if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
+            eprintln!("error: --threads {n}: {e}");
+            return ExitCode::from(2);
+        }
+    }
+    let command = cli.command.unwrap_or(Command::Run {
+        scenario: "demo".into(),
+        out: None,
+        sets: Vec::new(),
+    });
+    match execute(command) {
+        Ok(code) => code,
+        Err(e) => {
+            if let Some(config) = e.downcast_ref::<ConfigError>() {
+                eprintln!("error: {config}");
+                ExitCode::from(2)
+            } else {
+                eprintln!("error: {e:#}");
+                ExitCode::FAILURE
+            }
+        }
+    }
+}
+
+fn execute(command: Command) -> anyhow::Result<ExitCode> {
+    match command {
+        Command::Run { scenario, out, sets } => {
+            let setup = Setup::new(load_scenario(&scenario, &sets)?);
+            let dir = foulsim::simulation::output_dir(&setup, out);
+            let summary = foulsim::simulation::run(setup, &dir)?;
+            println!(
+                "clean flux J0 = {:.5} m/s{} (Dagan–Weinbaum–Pfeffer, isolated pores: {:.5} m/s); membrane resistance {:.4e} 1/m",
+                summary.j0,
+                if summary.steady { "" } else { " (not steady)" },
+                summary.j_reference_dagan,
+                summary.membrane_resistance
+            );
+            println!(
+                "{} steps in {:.1} s ({:.1} ms/step); outputs in {}",
+                summary.steps,
+                summary.wall_seconds,
+                summary.ms_per_step,
+                dir.display()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Scenarios => {
+            for (name, about, _) in BUILTINS {
+                println!("{name:<14} {about}");
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Validate { cases, json, resolution } => {
+            let cases: Vec<String> = if cases.is_empty() {
+                validation::CASES.iter().map(|s| s.to_string()).collect()
+            } else {
+                cases
+            };
+            let options = validation::Options { resolution };
+            let mut rows = Vec::new();
+            for case in &cases {
+                let case_rows = validation::run_case(case, &options)?;
+                if json {
+                    for r in &case_rows {
+                        println!("{}", serde_json::to_string(r)?);
+                    }
+                } else {
+                    eprintln!("{case}: done");
+                }
+                rows.extend(case_rows);
+            }
+            if !json {
+                print!("{}", validation::format_table(&rows));
+            }
+            Ok(if rows.iter().all(|r| r.pass) {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::FAILURE
+            })
+        }
+        Command::Bench { scenario, sets, steps, json } => {
+            for threads in [1, 2] {
+                for substeps in [1, 0] {
+                    let r = foulsim::bench::bench_step(&scenario, &sets, threads, substeps, steps)?;
+                    if json {
+                        println!("{}", serde_json::to_string(&r)?);
+                    } else {
+                        println!(
+                            "{} {}×{}×{}  threads {}  viscous sub-steps {:>2}  median {:8.2} ms/step  (min {:8.2})  {:6.1} ns/cell-step",
+                            r.scenario, r.grid[0], r.grid[1], r.grid[2], r.threads, r.viscous_substeps,
+                            r.median_ms_per_step, r.min_ms_per_step, r.ns_per_cell_step
+                        );
+                    }
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}

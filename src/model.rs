@@ -1,0 +1,73 @@
+//! The model: fluid, rigid bodies (the membrane, particles later) and their coupling; it
+//! knows how to take one step. `step()` cannot fail: the simulation's checks stop a run
+//! that went unstable.
+
+use crate::config::setup::Setup;
+use crate::diagnostics::FluxProbe;
+use crate::fluid::{FluidParams, FluidSolver, RigidForcing};
+use crate::geometry::MembraneGeometry;
+
+pub struct Model {
+    pub setup: Setup,
+    pub membrane: MembraneGeometry,
+    pub fluid: FluidSolver,
+    pub forcing: RigidForcing,
+    pub probe: FluxProbe,
+    /// Simulated time, s.
+    pub time: f64,
+    pub steps: u64,
+}
+
+impl Model {
+    /// The scenario's membrane.
+    pub fn new(setup: Setup) -> Self {
+        let membrane = setup.membrane.clone();
+        Model::with_membrane(setup, membrane)
+    }
+
+    /// Another membrane geometry on the scenario's grid (validation: an endless pore).
+    pub fn with_membrane(setup: Setup, membrane: MembraneGeometry) -> Self {
+        let grid = setup.grid.clone();
+        let params = FluidParams {
+            density: setup.scenario.fluid.density,
+            kinematic_viscosity: setup.scales.nu,
+            dt: setup.scenario.numerics.dt,
+            substeps: setup.substeps.count,
+        };
+        let forcing = RigidForcing::membrane(&grid, &membrane, setup.interface_width());
+        let probe = FluxProbe::new(&grid, &membrane);
+        Model {
+            fluid: FluidSolver::new(grid, params),
+            forcing,
+            probe,
+            membrane,
+            setup,
+            time: 0.0,
+            steps: 0,
+        }
+    }
+
+    /// Body acceleration −D/ρ along x at a stage's pressure factor, m/s².
+    pub fn drive_acceleration(&self, pressure_factor: f64) -> f64 {
+        -self.setup.scenario.drive.pressure_gradient * pressure_factor
+            / self.setup.scenario.fluid.density
+    }
+
+    /// One fluid step at the given pressure factor.
+    pub fn step(&mut self, pressure_factor: f64) {
+        let accel = self.drive_acceleration(pressure_factor);
+        self.fluid.step(accel, &self.forcing);
+        self.time += self.setup.scenario.numerics.dt;
+        self.steps += 1;
+    }
+
+    /// (J, J per pore), m/s.
+    pub fn flux(&self) -> (f64, Vec<f64>) {
+        self.probe.measure(&self.fluid.grid, &self.fluid.velocity.u)
+    }
+
+    /// Open fraction of the membrane's mid-plane as built on the grid.
+    pub fn porosity(&self) -> f64 {
+        self.probe.porosity(&self.fluid.grid, &self.forcing.phi[0])
+    }
+}

@@ -1,0 +1,5 @@
+//! What a run writes (DESIGN.md §6): `scenario.toml`, `timeseries.csv`, `summary.json`,
+//! VTK snapshots of the fields with a `.pvd` collection.
+
+pub mod fields;
+pub mod vtk;

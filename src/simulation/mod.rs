@@ -1,0 +1,266 @@
+//! A simulation: the model with the clock, the stages of the protocol, the diagnostics and
+//! the output writers on their schedules, progress, and the health checks.
+
+pub mod progress;
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{bail, Context};
+use serde::Serialize;
+
+use crate::config::setup::Setup;
+use crate::diagnostics::SteadyDetector;
+use crate::model::Model;
+use crate::operators::relative_divergence;
+use crate::output::{fields::write_fields, vtk::write_collection};
+use progress::Progress;
+
+/// Per-stage figures of `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct StageSummary {
+    pub name: String,
+    /// Flux at the stage's first step and its last, m/s.
+    pub j_start: f64,
+    pub j_end: f64,
+    /// Total resistance ΔP/(μ J) at the end, 1/m.
+    pub rt_end: f64,
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    pub scenario: String,
+    /// Clean steady flux J0, m/s: J when first steady by the stated criterion (or the last
+    /// flux of the first stage if it never was; then `steady` is false).
+    pub j0: f64,
+    /// Simulated time at which J0 was taken, s.
+    pub j0_time: f64,
+    pub steady: bool,
+    /// The criterion for `steady`.
+    pub steady_criterion: String,
+    /// ΔP / (μ J0), 1/m.
+    pub membrane_resistance: f64,
+    /// Dagan–Weinbaum–Pfeffer estimate for isolated pores, m/s.
+    pub j_reference_dagan: f64,
+    pub flux_final: f64,
+    /// Largest particle Reynolds number d max|u| / ν seen.
+    pub re_p_max: f64,
+    pub steps: u64,
+    pub wall_seconds: f64,
+    pub ms_per_step: f64,
+    pub cells: usize,
+    pub grid: [usize; 3],
+    pub cell_size: f64,
+    pub dt: f64,
+    pub viscous_substeps: u32,
+    /// Open area fraction of the membrane's mid-plane as built (mean of 1 − φ).
+    pub porosity: f64,
+    pub porosity_nominal: f64,
+    /// Largest max|∇·v| h / max|v| after any step.
+    pub max_relative_divergence: f64,
+    pub threads: usize,
+    pub stages: Vec<StageSummary>,
+}
+
+struct TimeseriesRow {
+    t: f64,
+    stage: String,
+    flux: f64,
+    per_pore: Vec<f64>,
+    volume: f64,
+    resistance: f64,
+    p_over_j: f64,
+    j_over_j0: f64,
+    re_p: f64,
+    divergence: f64,
+}
+
+fn write_row(w: &mut csv::Writer<std::fs::File>, r: &TimeseriesRow) -> csv::Result<()> {
+    let mut rec = vec![format!("{:.6e}", r.t), r.stage.clone(), format!("{:.9e}", r.flux)];
+    rec.extend(r.per_pore.iter().map(|j| format!("{j:.9e}")));
+    rec.extend([
+        format!("{:.9e}", r.volume),
+        format!("{:.9e}", r.resistance),
+        format!("{:.9e}", r.p_over_j),
+        format!("{:.6}", r.j_over_j0),
+        format!("{:.6}", r.re_p),
+        format!("{:.3e}", r.divergence),
+    ]);
+    w.write_record(rec)
+}
+
+/// Runs a setup to the end of its stages, writing into `out`. Prints the derived numbers
+/// first (to stdout) and progress (to stderr).
+pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
+    std::fs::create_dir_all(out.join("snapshots"))
+        .with_context(|| format!("creating output directory {}", out.display()))?;
+    std::fs::write(out.join("scenario.toml"), setup.scenario.to_toml())?;
+    if setup.scenario.fluid.thermal_fluctuations {
+        eprintln!(
+            "warning: fluid.thermal_fluctuations = true, but the random stress is not implemented yet; this run is deterministic"
+        );
+    }
+    let mut model = Model::new(setup);
+    let porosity = model.porosity();
+    println!("{}", model.setup.describe(porosity));
+
+    let sc = model.setup.scenario.clone();
+    let grid = model.fluid.grid.clone();
+    let dt = sc.numerics.dt;
+    let mu = sc.fluid.viscosity;
+    let tmp0 = model.setup.scales.transmembrane_pressure;
+    let nu = model.setup.scales.nu;
+    let pores = model.membrane.pore_count();
+
+    let mut ts = csv::Writer::from_path(out.join("timeseries.csv"))?;
+    let mut header = vec!["t".to_string(), "stage".into(), "flux".into()];
+    header.extend((0..pores).map(|p| format!("flux_pore_{p}")));
+    header.extend(
+        ["permeate_volume", "resistance", "p_over_j", "j_over_j0", "re_p", "divergence"]
+            .map(String::from),
+    );
+    ts.write_record(&header)?;
+
+    let total_steps: u64 = sc
+        .stage
+        .iter()
+        .map(|s| ((s.duration / dt).round() as u64).max(1))
+        .sum();
+    let mut progress = Progress::new(total_steps, sc.total_duration());
+    let output_every = ((sc.output.every / dt).round() as u64).max(1);
+    let snapshot_every = ((sc.output.snapshot_every / dt).round() as u64).max(1);
+    let mut snapshots: Vec<(f64, String)> = Vec::new();
+    let mut steady = SteadyDetector::default();
+    let mut j0: Option<(f64, f64)> = None;
+    let mut volume = 0.0;
+    let mut re_p_max = 0.0f64;
+    let mut max_div = 0.0f64;
+    let mut scratch = grid.zeros(crate::grid::Location::Center);
+    let mut stages = Vec::new();
+    let mut last_flux = 0.0;
+    let started = Instant::now();
+
+    for (si, stage) in sc.stage.iter().enumerate() {
+        let steps = ((stage.duration / dt).round() as u64).max(1);
+        let tmp = tmp0 * stage.pressure_factor;
+        let mut j_start = None;
+        let mut j_max = 0.0f64;
+        for n in 0..steps {
+            model.step(stage.pressure_factor);
+            let (j, per_pore) = model.flux();
+            volume += j * dt;
+            j_start.get_or_insert(j);
+            j_max = j_max.max(j.abs());
+            last_flux = j;
+
+            let vmax = model.fluid.velocity.max_abs();
+            let div = relative_divergence(&grid, &model.fluid.velocity, &mut scratch);
+            max_div = max_div.max(div);
+            let re_p = sc.particles.diameter * vmax / nu;
+            re_p_max = re_p_max.max(re_p);
+            if !vmax.is_finite() || !j.is_finite() {
+                bail!(
+                    "unstable at t = {:.4e} s (step {}): the velocity is not finite",
+                    model.time,
+                    model.steps
+                );
+            }
+            let cfl = vmax * dt / grid.h;
+            if cfl > sc.numerics.max_cfl {
+                bail!(
+                    "unstable at t = {:.4e} s (step {}): advective CFL {:.3} > numerics.max_cfl = {} (max |v| = {:.3e} m/s)",
+                    model.time, model.steps, cfl, sc.numerics.max_cfl, vmax
+                );
+            }
+            if si == 0 && j0.is_none() && steady.push(model.time, j) {
+                j0 = Some((j, model.time));
+            }
+            let last = n + 1 == steps;
+            if model.steps % output_every == 0 || last {
+                let row = TimeseriesRow {
+                    t: model.time,
+                    stage: stage.name.clone(),
+                    flux: j,
+                    per_pore,
+                    volume,
+                    resistance: tmp / (mu * j),
+                    p_over_j: tmp / j,
+                    j_over_j0: j / j_max,
+                    re_p,
+                    divergence: div,
+                };
+                write_row(&mut ts, &row)?;
+                ts.flush()?;
+            }
+            if model.steps % snapshot_every == 0 || (last && si + 1 == sc.stage.len()) {
+                let name = format!("fields_{:06}.vti", snapshots.len());
+                write_fields(&model, stage.pressure_factor, &out.join("snapshots").join(&name))?;
+                snapshots.push((model.time, format!("snapshots/{name}")));
+                write_collection(&out.join("fields.pvd"), &snapshots)?;
+            }
+            progress.update(model.steps, model.time, j);
+        }
+        stages.push(StageSummary {
+            name: stage.name.clone(),
+            j_start: j_start.unwrap_or(0.0),
+            j_end: last_flux,
+            rt_end: tmp / (mu * last_flux),
+        });
+        if si == 0 && j0.is_none() {
+            eprintln!(
+                "warning: the flux of stage `{}` did not become steady (criterion: {}); j0 is its last value",
+                stage.name,
+                criterion(&steady)
+            );
+        }
+    }
+    progress.finish(model.time, last_flux);
+    let wall = started.elapsed().as_secs_f64();
+    let (j0_value, j0_time, is_steady) = match j0 {
+        Some((j, t)) => (j, t, true),
+        None => (stages[0].j_end, sc.stage[0].duration, false),
+    };
+    let summary = Summary {
+        scenario: sc.name.clone(),
+        j0: j0_value,
+        j0_time,
+        steady: is_steady,
+        steady_criterion: criterion(&steady),
+        membrane_resistance: tmp0 / (mu * j0_value),
+        j_reference_dagan: model.setup.scales.flux_estimate,
+        flux_final: last_flux,
+        re_p_max,
+        steps: model.steps,
+        wall_seconds: wall,
+        ms_per_step: 1e3 * wall / model.steps as f64,
+        cells: grid.cells(),
+        grid: [grid.nx, grid.ny, grid.nz],
+        cell_size: grid.h,
+        dt,
+        viscous_substeps: model.setup.substeps.count,
+        porosity,
+        porosity_nominal: model.setup.scales.porosity_nominal,
+        max_relative_divergence: max_div,
+        threads: rayon::current_num_threads(),
+        stages,
+    };
+    let mut f = std::fs::File::create(out.join("summary.json"))?;
+    f.write_all(serde_json::to_string_pretty(&summary)?.as_bytes())?;
+    f.write_all(b"\n")?;
+    Ok(summary)
+}
+
+fn criterion(s: &SteadyDetector) -> String {
+    format!(
+        "|J(t) − J(t − {:.0} ns)| ≤ {:.0e} |J(t)|",
+        s.window * 1e9,
+        s.tolerance
+    )
+}
+
+/// The output directory of a run: `--out`, else the scenario's.
+pub fn output_dir(setup: &Setup, out: Option<PathBuf>) -> PathBuf {
+    out.unwrap_or_else(|| setup.scenario.output_dir())
+}

@@ -1,0 +1,396 @@
+//! Direct solver of `(β + γ L_h) x = b` on the staggered grid, L_h the 7-point discrete
+//! Laplacian: real FFT along z and complex FFT along y (periodic), then one tridiagonal
+//! (Thomas) solve along x per wavenumber pair, with the x boundary condition of the
+//! quantity. Exact to round-off for the discrete operator; plans and the tridiagonal
+//! factors are built once at construction and reused by every solve.
+//!
+//! The y and z second differences become the eigenvalues
+//! `λ(k) = −(4/h²) sin²(π k / n)` of the periodic 3-point stencil.
+
+use std::sync::Arc;
+
+use rayon::prelude::*;
+use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
+use rustfft::num_complex::Complex;
+use rustfft::{Fft, FftPlanner};
+
+/// The x boundary condition of the solved quantity, with the discretisation it implies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum XBoundary {
+    /// Unknowns at cell centres, value zero on the end faces (ghost = −value): pressure,
+    /// and the tangential velocities v, w (no slip in y, z at the feed and permeate faces).
+    DirichletAtFace,
+    /// Unknowns on the nodes `0 ..= n-1` including both ends, zero normal derivative
+    /// (mirror ghost u₋₁ = u₁): the normal velocity u with ∂u/∂x = 0.
+    NeumannAtNode,
+}
+
+/// Scratch of one worker thread.
+struct PlaneScratch {
+    row: Vec<f64>,
+    row_spec: Vec<Complex<f64>>,
+    transposed: Vec<Complex<f64>>,
+    real_scratch: Vec<Complex<f64>>,
+    fft_scratch: Vec<Complex<f64>>,
+}
+
+/// Raw pointer that may cross threads; used where threads write disjoint strided lines.
+#[derive(Clone, Copy)]
+struct SharedMut(*mut Complex<f64>);
+// SAFETY: only used in `solve_lines`, where each thread touches its own kz lines only.
+unsafe impl Send for SharedMut {}
+unsafe impl Sync for SharedMut {}
+
+/// A plan for `(β + γ L_h) x = b`.
+pub struct SpectralSolver {
+    n: usize,
+    ny: usize,
+    nz: usize,
+    nzc: usize,
+    beta: f64,
+    gamma: f64,
+    h: f64,
+    bc: XBoundary,
+    r2c: Arc<dyn RealToComplex<f64>>,
+    c2r: Arc<dyn ComplexToReal<f64>>,
+    fft_y: Arc<dyn Fft<f64>>,
+    ifft_y: Arc<dyn Fft<f64>>,
+    /// Thomas factors, layout `[i][kz][ky]`: c'_i and 1/(b_i − a_i c'_{i−1}).
+    cprime: Vec<f64>,
+    minv: Vec<f64>,
+    spectrum: Vec<Complex<f64>>,
+}
+
+impl SpectralSolver {
+    /// Plans the solve on `n` x-lines (cells or nodes, see [`XBoundary`]) × `ny` × `nz`,
+    /// cell size `h`. `ny` and `nz` must be even.
+    pub fn new(n: usize, ny: usize, nz: usize, h: f64, bc: XBoundary, beta: f64, gamma: f64) -> Self {
+        assert!(n >= 2 && ny >= 2 && nz >= 2 && ny % 2 == 0 && nz % 2 == 0);
+        let nzc = nz / 2 + 1;
+        let mut real_planner = RealFftPlanner::<f64>::new();
+        let mut planner = FftPlanner::<f64>::new();
+        let mut solver = SpectralSolver {
+            n,
+            ny,
+            nz,
+            nzc,
+            beta,
+            gamma,
+            h,
+            bc,
+            r2c: real_planner.plan_fft_forward(nz),
+            c2r: real_planner.plan_fft_inverse(nz),
+            fft_y: planner.plan_fft_forward(ny),
+            ifft_y: planner.plan_fft_inverse(ny),
+            cprime: vec![0.0; n * nzc * ny],
+            minv: vec![0.0; n * nzc * ny],
+            spectrum: vec![Complex::new(0.0, 0.0); n * nzc * ny],
+        };
+        solver.factor();
+        solver
+    }
+
+    /// Eigenvalue of the periodic 3-point second difference for wavenumber index k of n.
+    fn eigenvalue(k: usize, n: usize, h: f64) -> f64 {
+        let s = (std::f64::consts::PI * k as f64 / n as f64).sin();
+        -4.0 * s * s / (h * h)
+    }
+
+    /// The tridiagonal row i of one line: (sub, diag, sup).
+    fn row(&self, i: usize, lam: f64) -> (f64, f64, f64) {
+        let off = self.gamma / (self.h * self.h);
+        let centre = self.beta + self.gamma * lam - 2.0 * off;
+        let last = self.n - 1;
+        match self.bc {
+            XBoundary::DirichletAtFace => {
+                let diag = if i == 0 || i == last { centre - off } else { centre };
+                (off, diag, off)
+            }
+            XBoundary::NeumannAtNode => {
+                let sub = if i == last { 2.0 * off } else { off };
+                let sup = if i == 0 { 2.0 * off } else { off };
+                (sub, centre, sup)
+            }
+        }
+    }
+
+    fn factor(&mut self) {
+        let (n, ny, nzc) = (self.n, self.ny, self.nzc);
+        for kz in 0..nzc {
+            let lz = Self::eigenvalue(kz, self.nz, self.h);
+            for ky in 0..ny {
+                let lam = lz + Self::eigenvalue(ky, ny, self.h);
+                let mut c_prev = 0.0;
+                for i in 0..n {
+                    let (sub, diag, sup) = self.row(i, lam);
+                    let pivot = if i == 0 { diag } else { diag - sub * c_prev };
+                    assert!(
+                        pivot.abs() > 1e-300,
+                        "singular tridiagonal line (kz={kz}, ky={ky})"
+                    );
+                    let at = (i * nzc + kz) * ny + ky;
+                    self.minv[at] = 1.0 / pivot;
+                    self.cprime[at] = sup / pivot;
+                    c_prev = self.cprime[at];
+                }
+            }
+        }
+    }
+
+    /// Solves `(β + γ L_h) x = rhs` into `out` (both of length n·ny·nz). Never allocates
+    /// per point; each worker thread allocates its plane scratch once per call.
+    pub fn solve(&mut self, rhs: &[f64], out: &mut [f64]) {
+        let plane = self.ny * self.nz;
+        assert_eq!(rhs.len(), self.n * plane);
+        assert_eq!(out.len(), self.n * plane);
+        let spec_plane = self.nzc * self.ny;
+        let scale = 1.0 / (self.ny * self.nz) as f64;
+        let (ny, nz, nzc) = (self.ny, self.nz, self.nzc);
+        let (r2c, c2r, fft_y, ifft_y) = (
+            self.r2c.clone(),
+            self.c2r.clone(),
+            self.fft_y.clone(),
+            self.ifft_y.clone(),
+        );
+        let new_scratch = || PlaneScratch {
+            row: vec![0.0; nz],
+            row_spec: vec![Complex::new(0.0, 0.0); ny * nzc],
+            transposed: vec![Complex::new(0.0, 0.0); ny * nzc],
+            real_scratch: vec![
+                Complex::new(0.0, 0.0);
+                r2c.get_scratch_len().max(c2r.get_scratch_len())
+            ],
+            fft_scratch: vec![
+                Complex::new(0.0, 0.0);
+                fft_y
+                    .get_inplace_scratch_len()
+                    .max(ifft_y.get_inplace_scratch_len())
+            ],
+        };
+
+        // Forward: per x-plane, real FFT along z, transpose to [kz][ky], FFT along y.
+        self.spectrum
+            .par_chunks_mut(spec_plane)
+            .zip(rhs.par_chunks(plane))
+            .for_each_init(new_scratch, |s, (spec, real)| {
+                for j in 0..ny {
+                    s.row.copy_from_slice(&real[j * nz..(j + 1) * nz]);
+                    r2c.process_with_scratch(
+                        &mut s.row,
+                        &mut s.row_spec[j * nzc..(j + 1) * nzc],
+                        &mut s.real_scratch,
+                    )
+                    .expect("FFT lengths match the plan");
+                }
+                for j in 0..ny {
+                    for kz in 0..nzc {
+                        spec[kz * ny + j] = s.row_spec[j * nzc + kz] * scale;
+                    }
+                }
+                fft_y.process_with_scratch(spec, &mut s.fft_scratch);
+            });
+
+        self.solve_lines();
+
+        // Inverse: per x-plane, inverse FFT along y, transpose back, inverse real FFT.
+        self.spectrum
+            .par_chunks_mut(spec_plane)
+            .zip(out.par_chunks_mut(plane))
+            .for_each_init(new_scratch, |s, (spec, real)| {
+                ifft_y.process_with_scratch(spec, &mut s.fft_scratch);
+                for kz in 0..nzc {
+                    for j in 0..ny {
+                        s.transposed[j * nzc + kz] = spec[kz * ny + j];
+                    }
+                }
+                for j in 0..ny {
+                    let row = &mut s.transposed[j * nzc..(j + 1) * nzc];
+                    // The solution is real: the zero and Nyquist modes carry no imaginary part
+                    // (what is there is round-off, which the real inverse FFT rejects).
+                    row[0].im = 0.0;
+                    row[nzc - 1].im = 0.0;
+                    c2r.process_with_scratch(row, &mut real[j * nz..(j + 1) * nz], &mut s.real_scratch)
+                        .expect("FFT lengths match the plan");
+                }
+            });
+    }
+
+    /// The Thomas sweeps along x for every (kz, ky), parallel over kz.
+    fn solve_lines(&mut self) {
+        let (n, ny, nzc) = (self.n, self.ny, self.nzc);
+        let off = self.gamma / (self.h * self.h);
+        let sub_last = match self.bc {
+            XBoundary::DirichletAtFace => off,
+            XBoundary::NeumannAtNode => 2.0 * off,
+        };
+        let ptr = SharedMut(self.spectrum.as_mut_ptr());
+        let (cprime, minv) = (&self.cprime, &self.minv);
+        (0..nzc).into_par_iter().for_each(move |kz| {
+            let ptr = ptr;
+            // SAFETY: the line segment [(i*nzc + kz)*ny, +ny) belongs to this kz alone, and
+            // the spectrum outlives the parallel loop.
+            let line = |i: usize| unsafe {
+                std::slice::from_raw_parts_mut(ptr.0.add((i * nzc + kz) * ny), ny)
+            };
+            let at = |i: usize| (i * nzc + kz) * ny;
+            {
+                let first = line(0);
+                let m = &minv[at(0)..at(0) + ny];
+                for ky in 0..ny {
+                    first[ky] *= m[ky];
+                }
+            }
+            for i in 1..n {
+                let sub = if i == n - 1 { sub_last } else { off };
+                let prev = line(i - 1);
+                let cur = line(i);
+                let m = &minv[at(i)..at(i) + ny];
+                for ky in 0..ny {
+                    cur[ky] = (cur[ky] - prev[ky] * sub) * m[ky];
+                }
+            }
+            for i in (0..n - 1).rev() {
+                let next = line(i + 1);
+                let cur = line(i);
+                let c = &cprime[at(i)..at(i) + ny];
+                for ky in 0..ny {
+                    cur[ky] -= next[ky] * c[ky];
+                }
+            }
+        });
+    }
+
+    /// Applies `(β + γ L_h)` to `x` directly by the stencil (the reference the solver must
+    /// invert; used by tests and the `solvers` validation case).
+    pub fn apply(&self, x: &[f64], out: &mut [f64]) {
+        let (n, ny, nz) = (self.n, self.ny, self.nz);
+        let inv_h2 = 1.0 / (self.h * self.h);
+        let idx = |i: usize, j: usize, k: usize| (i * ny + j) * nz + k;
+        for i in 0..n {
+            for j in 0..ny {
+                let jp = crate::grid::wrap_next(j, ny);
+                let jm = crate::grid::wrap_prev(j, ny);
+                for k in 0..nz {
+                    let kp = crate::grid::wrap_next(k, nz);
+                    let km = crate::grid::wrap_prev(k, nz);
+                    let c = x[idx(i, j, k)];
+                    let (left, right) = match self.bc {
+                        XBoundary::DirichletAtFace => (
+                            if i == 0 { -c } else { x[idx(i - 1, j, k)] },
+                            if i == n - 1 { -c } else { x[idx(i + 1, j, k)] },
+                        ),
+                        XBoundary::NeumannAtNode => (
+                            if i == 0 { x[idx(1, j, k)] } else { x[idx(i - 1, j, k)] },
+                            if i == n - 1 {
+                                x[idx(n - 2, j, k)]
+                            } else {
+                                x[idx(i + 1, j, k)]
+                            },
+                        ),
+                    };
+                    let lap = (left + right + x[idx(i, jp, k)] + x[idx(i, jm, k)]
+                        + x[idx(i, j, kp)]
+                        + x[idx(i, j, km)]
+                        - 6.0 * c)
+                        * inv_h2;
+                    out[idx(i, j, k)] = self.beta * c + self.gamma * lap;
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Seeded pseudo-random data (a 64-bit LCG: enough for test vectors).
+    fn noise(len: usize, seed: u64) -> Vec<f64> {
+        let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (0..len)
+            .map(|_| {
+                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            })
+            .collect()
+    }
+
+    /// Dense Gaussian elimination of the operator's matrix, built column by column with
+    /// `apply`: the naive reference the fast path is compared with.
+    fn dense_solve(solver: &SpectralSolver, rhs: &[f64]) -> Vec<f64> {
+        let m = rhs.len();
+        let mut a = vec![vec![0.0; m + 1]; m];
+        let mut e = vec![0.0; m];
+        let mut col = vec![0.0; m];
+        for c in 0..m {
+            e.iter_mut().for_each(|v| *v = 0.0);
+            e[c] = 1.0;
+            solver.apply(&e, &mut col);
+            for r in 0..m {
+                a[r][c] = col[r];
+            }
+        }
+        for r in 0..m {
+            a[r][m] = rhs[r];
+        }
+        for p in 0..m {
+            let piv = (p..m)
+                .max_by(|&x, &y| a[x][p].abs().total_cmp(&a[y][p].abs()))
+                .unwrap();
+            a.swap(p, piv);
+            for r in p + 1..m {
+                let f = a[r][p] / a[p][p];
+                for c in p..=m {
+                    a[r][c] -= f * a[p][c];
+                }
+            }
+        }
+        let mut x = vec![0.0; m];
+        for r in (0..m).rev() {
+            let s: f64 = (r + 1..m).map(|c| a[r][c] * x[c]).sum();
+            x[r] = (a[r][m] - s) / a[r][r];
+        }
+        x
+    }
+
+    fn max_rel_diff(a: &[f64], b: &[f64]) -> f64 {
+        let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        a.iter()
+            .zip(b)
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+            / scale
+    }
+
+    #[test]
+    fn matches_dense_solve_on_tiny_grids() {
+        let h = 0.5;
+        for &(bc, beta, gamma) in &[
+            (XBoundary::DirichletAtFace, 0.0, 1.0),
+            (XBoundary::DirichletAtFace, 1.0, -0.3),
+            (XBoundary::NeumannAtNode, 1.0, -0.3),
+        ] {
+            let mut solver = SpectralSolver::new(5, 4, 6, h, bc, beta, gamma);
+            let rhs = noise(5 * 4 * 6, 7);
+            let mut fast = vec![0.0; rhs.len()];
+            solver.solve(&rhs, &mut fast);
+            let dense = dense_solve(&solver, &rhs);
+            // Both are exact solves of a well-conditioned 120×120 system: round-off only.
+            assert!(max_rel_diff(&fast, &dense) < 1e-11, "{bc:?} β={beta} γ={gamma}");
+        }
+    }
+
+    #[test]
+    fn inverts_its_own_operator_to_round_off() {
+        for &bc in &[XBoundary::DirichletAtFace, XBoundary::NeumannAtNode] {
+            let (n, ny, nz) = (17, 12, 10);
+            let beta = if bc == XBoundary::NeumannAtNode { 1.0 } else { 0.0 };
+            let mut solver = SpectralSolver::new(n, ny, nz, 1e-8, bc, beta, -1e-16);
+            let x = noise(n * ny * nz, 3);
+            let mut b = vec![0.0; x.len()];
+            solver.apply(&x, &mut b);
+            let mut back = vec![0.0; x.len()];
+            solver.solve(&b, &mut back);
+            assert!(max_rel_diff(&back, &x) < 1e-11, "{bc:?}");
+        }
+    }
+}

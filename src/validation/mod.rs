@@ -1,0 +1,110 @@
+//! The physics checks of `foulsim validate`, each against an independent reference with
+//! its tolerance and the reason for it. Cases: `solvers`, `poiseuille`, `clean-membrane`.
+
+pub mod clean_membrane;
+pub mod poiseuille;
+pub mod solvers;
+
+use serde::Serialize;
+
+use crate::model::Model;
+use crate::diagnostics::SteadyDetector;
+
+/// One checked quantity.
+#[derive(Debug, Clone, Serialize)]
+pub struct Row {
+    pub case: String,
+    /// What was measured (and at which resolution).
+    pub quantity: String,
+    pub measured: f64,
+    pub reference: f64,
+    /// |measured − reference| / |reference| (or the absolute error when the reference is 0).
+    pub rel_error: f64,
+    pub tolerance: f64,
+    pub pass: bool,
+    /// Why this tolerance.
+    pub note: String,
+}
+
+impl Row {
+    pub fn new(case: &str, quantity: String, measured: f64, reference: f64, tolerance: f64, note: &str) -> Self {
+        let rel_error = if reference == 0.0 {
+            measured.abs()
+        } else {
+            ((measured - reference) / reference).abs()
+        };
+        Row {
+            case: case.into(),
+            quantity,
+            measured,
+            reference,
+            rel_error,
+            tolerance,
+            pass: rel_error <= tolerance && measured.is_finite(),
+            note: note.into(),
+        }
+    }
+}
+
+/// Options of `foulsim validate`.
+#[derive(Debug, Clone, Default)]
+pub struct Options {
+    /// Cells per diameter (the finest, for the convergence cases); None = the case default.
+    pub resolution: Option<u32>,
+}
+
+/// Case names in the order `foulsim validate` runs them.
+pub const CASES: &[&str] = &["solvers", "poiseuille", "clean-membrane"];
+
+/// Runs one case by name.
+pub fn run_case(name: &str, options: &Options) -> anyhow::Result<Vec<Row>> {
+    Ok(match name {
+        "solvers" => solvers::run(),
+        "poiseuille" => poiseuille::run(options),
+        "clean-membrane" => clean_membrane::run(options)?,
+        other => anyhow::bail!(
+            "unknown validation case `{other}`; cases: {}",
+            CASES.join(", ")
+        ),
+    })
+}
+
+/// Steps a model at pressure factor 1 until its flux is steady (see `SteadyDetector`) or
+/// `max_steps` are done. Returns (J, steady, largest relative divergence after any step).
+pub fn settle(model: &mut Model, max_steps: u64) -> (f64, bool, f64) {
+    let mut detector = SteadyDetector::default();
+    let mut scratch = model.fluid.grid.zeros(crate::grid::Location::Center);
+    let mut max_div = 0.0f64;
+    let mut j = 0.0;
+    for _ in 0..max_steps {
+        model.step(1.0);
+        j = model.flux().0;
+        let div = crate::operators::relative_divergence(&model.fluid.grid, &model.fluid.velocity, &mut scratch);
+        max_div = max_div.max(div);
+        if detector.push(model.time, j) {
+            return (j, true, max_div);
+        }
+    }
+    (j, false, max_div)
+}
+
+/// The table `foulsim validate` prints.
+pub fn format_table(rows: &[Row]) -> String {
+    let mut s = format!(
+        "{:<15} {:<44} {:>13} {:>13} {:>10} {:>9}  {}\n",
+        "case", "quantity", "measured", "reference", "rel_error", "tolerance", "pass"
+    );
+    for r in rows {
+        s.push_str(&format!(
+            "{:<15} {:<44} {:>13.6e} {:>13.6e} {:>10.3e} {:>9.2e}  {}\n",
+            r.case,
+            r.quantity,
+            r.measured,
+            r.reference,
+            r.rel_error,
+            r.tolerance,
+            if r.pass { "PASS" } else { "FAIL" }
+        ));
+    }
+    s
+}
