@@ -34,7 +34,9 @@ pub fn bench_step(
     let mut sets = sets.to_vec();
     sets.push(format!("numerics.viscous_substeps={substeps}"));
     let setup = Setup::new(load_scenario(scenario, &sets)?);
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
     pool.install(|| {
         let mut model = Model::new(setup);
         for _ in 0..3 {

@@ -9,7 +9,11 @@ use foulsim::config::{builtin::BUILTINS, load_scenario, setup::Setup, ConfigErro
 use foulsim::validation;
 
 #[derive(Parser)]
-#[command(name = "foulsim", version, about = "Particle-resolved simulation of fouling and backwash in dead-end microfiltration")]
+#[command(
+    name = "foulsim",
+    version,
+    about = "Particle-resolved simulation of fouling and backwash in dead-end microfiltration"
+)]
 struct Cli {
     /// Worker threads (default: RAYON_NUM_THREADS or all cores).
     #[arg(long, global = true)]
@@ -67,7 +71,10 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     if let Some(n) = cli.threads {
-        if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+        {
             eprintln!("error: --threads {n}: {e}");
             return ExitCode::from(2);
         }
@@ -93,7 +100,11 @@ fn main() -> ExitCode {
 
 fn execute(command: Command) -> anyhow::Result<ExitCode> {
     match command {
-        Command::Run { scenario, out, sets } => {
+        Command::Run {
+            scenario,
+            out,
+            sets,
+        } => {
             let setup = Setup::new(load_scenario(&scenario, &sets)?);
             let dir = foulsim::simulation::output_dir(&setup, out);
             let summary = foulsim::simulation::run(setup, &dir)?;
@@ -119,7 +130,11 @@ fn execute(command: Command) -> anyhow::Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Command::Validate { cases, json, resolution } => {
+        Command::Validate {
+            cases,
+            json,
+            resolution,
+        } => {
             let cases: Vec<String> = if cases.is_empty() {
                 validation::CASES.iter().map(|s| s.to_string()).collect()
             } else {
@@ -147,7 +162,12 @@ fn execute(command: Command) -> anyhow::Result<ExitCode> {
                 ExitCode::FAILURE
             })
         }
-        Command::Bench { scenario, sets, steps, json } => {
+        Command::Bench {
+            scenario,
+            sets,
+            steps,
+            json,
+        } => {
             for threads in [1, 2] {
                 for substeps in [1, 0] {
                     let r = foulsim::bench::bench_step(&scenario, &sets, threads, substeps, steps)?;

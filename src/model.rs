@@ -33,6 +33,9 @@ impl Model {
             kinematic_viscosity: setup.scales.nu,
             dt: setup.scenario.numerics.dt,
             substeps: setup.substeps.count,
+            project_substeps: setup.scenario.numerics.project_substeps,
+            solid_iterations: setup.scenario.numerics.solid_iterations,
+            pressure_scheme: setup.scenario.numerics.pressure_scheme,
         };
         let forcing = RigidForcing::membrane(&grid, &membrane, setup.interface_width());
         let probe = FluxProbe::new(&grid, &membrane);
@@ -64,6 +67,15 @@ impl Model {
     /// (J, J per pore), m/s.
     pub fn flux(&self) -> (f64, Vec<f64>) {
         self.probe.measure(&self.fluid.grid, &self.fluid.velocity.u)
+    }
+
+    /// Fraction of the mid-plane flow that passes inside the solid (φ > 1/2).
+    pub fn solid_leakage(&self) -> f64 {
+        self.probe.solid_leakage(
+            &self.fluid.grid,
+            &self.fluid.velocity.u,
+            &self.forcing.phi[0],
+        )
     }
 
     /// Open fraction of the membrane's mid-plane as built on the grid.

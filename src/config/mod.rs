@@ -82,6 +82,15 @@ pub struct Numerics {
     /// the count that puts the scheme's effective no-slip wall on the nominal surface of a
     /// flat wall (see `fluid::wall_offset` and docs/numerics.md). 1 = the paper's plain scheme.
     pub viscous_substeps: u32,
+    /// Also project (∇·v = 0 with its own pressure correction) after the forcing of every
+    /// viscous sub-step, not only at the end of the step. Default false.
+    pub project_substeps: bool,
+    /// Iterations that hold the bodies' interiors at rigid velocity after the corrector:
+    /// each zeroes the relative velocity where φ ≥ 0.99 and projects again. Default 0.
+    pub solid_iterations: u32,
+    /// Predictor pressure: `"paper"` (p* projects the explicit drive, paper Eq. 10) or
+    /// `"incremental"` (p* = the previous step's pressure acting on the fluid only).
+    pub pressure_scheme: PressureScheme,
     /// Safety factor on the particle sub-step (fraction of the Hertz contact time and of the
     /// lubrication relaxation time). Used by the particle dynamics. Default 0.05.
     pub particle_substep_safety: f64,
@@ -102,12 +111,25 @@ impl Default for Numerics {
             dt: 0.4e-9,
             interface_width: 1.0,
             viscous_substeps: 0,
+            project_substeps: false,
+            solid_iterations: 0,
+            pressure_scheme: PressureScheme::Incremental,
             particle_substep_safety: 0.05,
             lubrication_cutoff: 1.0,
             lubrication_min_gap: 0.01,
             max_cfl: 0.5,
         }
     }
+}
+
+/// How the fluid step obtains its predictor pressure p*.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PressureScheme {
+    /// p* from ∇²p* = ρ ∇·f (paper Eq. 10); the corrector's p' carries the rest.
+    Paper,
+    /// p* = p^n, the previous step's total pressure (incremental pressure correction).
+    Incremental,
 }
 
 /// The solvent (water, Table 1).
@@ -320,9 +342,11 @@ impl Default for Output {
 
 /// Reads a scenario from TOML text with `--set` overrides applied, and validates it.
 pub fn parse_scenario(text: &str, sets: &[String]) -> Result<Scenario, ConfigError> {
-    let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| ConfigError::Syntax {
-        message: e.to_string(),
-    })?;
+    let mut table: toml::Table =
+        text.parse()
+            .map_err(|e: toml::de::Error| ConfigError::Syntax {
+                message: e.to_string(),
+            })?;
     for set in sets {
         overrides::apply(&mut table, set)?;
     }

@@ -107,7 +107,13 @@ impl Scenario {
             0.4999,
             "a Poisson ratio in (-1, 0.5)",
         )?;
-        in_range("particles.friction", p.friction, 0.0, 10.0, "a coefficient ≥ 0")?;
+        in_range(
+            "particles.friction",
+            p.friction,
+            0.0,
+            10.0,
+            "a coefficient ≥ 0",
+        )?;
         in_range(
             "particles.zeta_potential",
             p.zeta_potential,
@@ -115,7 +121,13 @@ impl Scenario {
             1.0,
             "a potential in V between -1 and 1 (e.g. -40e-3)",
         )?;
-        in_range("particles.hamaker", p.hamaker, 0.0, 1e-17, "a Hamaker constant in J, ≥ 0")?;
+        in_range(
+            "particles.hamaker",
+            p.hamaker,
+            0.0,
+            1e-17,
+            "a Hamaker constant in J, ≥ 0",
+        )?;
         in_range(
             "particles.concentration",
             p.concentration,
@@ -214,7 +226,13 @@ impl Scenario {
             0.4999,
             "a Poisson ratio in (-1, 0.5)",
         )?;
-        in_range("membrane.friction", m.friction, 0.0, 10.0, "a coefficient ≥ 0")?;
+        in_range(
+            "membrane.friction",
+            m.friction,
+            0.0,
+            10.0,
+            "a coefficient ≥ 0",
+        )?;
         in_range(
             "membrane.zeta_potential",
             m.zeta_potential,

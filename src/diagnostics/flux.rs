@@ -50,6 +50,21 @@ impl FluxProbe {
         (total, per_pore)
     }
 
+    /// Fraction of the mid-plane's flow carried where φ > 1/2 (inside the solid): the
+    /// leakage of the diffuse, once-per-step forced wall.
+    pub fn solid_leakage(&self, g: &Grid, u: &[f64], phi_u: &[f64]) -> f64 {
+        let range = self.plane * g.plane_len()..(self.plane + 1) * g.plane_len();
+        let (u, phi) = (&u[range.clone()], &phi_u[range]);
+        let total: f64 = u.iter().sum();
+        let solid: f64 = u
+            .iter()
+            .zip(phi)
+            .filter(|(_, &p)| p > 0.5)
+            .map(|(v, _)| v)
+            .sum();
+        solid / total
+    }
+
     /// Open fraction of the mid-plane as built: the mean of 1 − φ over it.
     pub fn porosity(&self, g: &Grid, phi_u: &[f64]) -> f64 {
         let plane = &phi_u[self.plane * g.plane_len()..(self.plane + 1) * g.plane_len()];

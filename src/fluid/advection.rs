@@ -129,7 +129,9 @@ mod tests {
         let g = Grid::new(8, 16, 8, 0.1);
         let ly = g.lengths()[1];
         let mut vel = Velocity::zeros(&g);
-        vel.u = g.sample(Location::FaceX, |p| (2.0 * std::f64::consts::PI * p[1] / ly).sin());
+        vel.u = g.sample(Location::FaceX, |p| {
+            (2.0 * std::f64::consts::PI * p[1] / ly).sin()
+        });
         let mut out = Velocity::zeros(&g);
         advection(&g, &vel, &mut out);
         assert!(out.max_abs() < 1e-12);
@@ -148,7 +150,9 @@ mod tests {
             let mut out = Velocity::zeros(&g);
             advection(&g, &vel, &mut out);
             // Exact: (v·∇)v for v-component = w ∂v/∂z = cos(τy) τ cos(τz); ∇·(vv) equals it.
-            let exact = g.sample(Location::FaceY, |p| (tau * p[1]).cos() * tau * (tau * p[2]).cos());
+            let exact = g.sample(Location::FaceY, |p| {
+                (tau * p[1]).cos() * tau * (tau * p[2]).cos()
+            });
             out.v
                 .iter()
                 .zip(&exact)
@@ -156,6 +160,9 @@ mod tests {
         };
         let (e1, e2) = (err(16), err(32));
         let order = (e1 / e2).log2();
-        assert!((order - 2.0).abs() < 0.2, "order {order} ({e1:.3e}, {e2:.3e})");
+        assert!(
+            (order - 2.0).abs() < 0.2,
+            "order {order} ({e1:.3e}, {e2:.3e})"
+        );
     }
 }

@@ -8,6 +8,9 @@ use crate::geometry::{smoothed_profile, MembraneGeometry};
 use crate::grid::{Grid, Location};
 use crate::operators::Velocity;
 
+/// φ above which a point is a body's interior for [`RigidForcing::clear_interior`].
+pub const SOLID_INTERIOR: f64 = 0.99;
+
 /// φ on the u, v and w faces, and the rigid velocity there (None: all bodies at rest).
 pub struct RigidForcing {
     pub phi: [Vec<f64>; 3],
@@ -37,6 +40,31 @@ impl RigidForcing {
                 sample(Location::FaceZ),
             ],
             rigid_velocity: None,
+        }
+    }
+
+    /// Sets the velocity to the rigid one where φ ≥ [`SOLID_INTERIOR`] (bodies' interiors,
+    /// where the forcing is idempotent to within 1 %).
+    pub fn clear_interior(&self, vel: &mut Velocity) {
+        for (c, comp) in vel.components_mut().into_iter().enumerate() {
+            let phi = &self.phi[c];
+            match &self.rigid_velocity {
+                None => comp.par_iter_mut().zip(phi.par_iter()).for_each(|(v, &p)| {
+                    if p >= SOLID_INTERIOR {
+                        *v = 0.0;
+                    }
+                }),
+                Some(rigid) => {
+                    let vp = rigid.components()[c];
+                    comp.par_iter_mut()
+                        .zip(phi.par_iter().zip(vp.par_iter()))
+                        .for_each(|(v, (&p, &r))| {
+                            if p >= SOLID_INTERIOR {
+                                *v = r;
+                            }
+                        });
+                }
+            }
         }
     }
 

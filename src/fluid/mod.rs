@@ -39,7 +39,15 @@ pub struct FluidParams {
     pub dt: f64,
     /// Viscous + forcing sub-steps per step.
     pub substeps: u32,
+    /// Project (with its own p') after the forcing of every sub-step, not only at the end.
+    pub project_substeps: bool,
+    /// Extra (zero-interior, project) iterations after the corrector.
+    pub solid_iterations: u32,
+    /// How the predictor pressure p* is obtained.
+    pub pressure_scheme: PressureScheme,
 }
+
+pub use crate::config::PressureScheme;
 
 /// State and work arrays of the fluid.
 pub struct FluidSolver {
@@ -55,6 +63,7 @@ pub struct FluidSolver {
     helmholtz_normal: SpectralSolver,
     helmholtz_tangential: SpectralSolver,
     explicit: Velocity,
+    gradient: Velocity,
     rhs: Vec<f64>,
     solution: Vec<f64>,
     cell_scratch: Vec<f64>,
@@ -89,6 +98,7 @@ impl FluidSolver {
                 -alpha,
             ),
             explicit: Velocity::zeros(&grid),
+            gradient: Velocity::zeros(&grid),
             rhs: grid.zeros(Location::FaceX),
             solution: grid.zeros(Location::FaceX),
             cell_scratch: grid.zeros(Location::Center),
@@ -104,9 +114,9 @@ impl FluidSolver {
         let g = self.grid.clone();
         let FluidParams {
             density: rho,
-            kinematic_viscosity: _,
             dt,
             substeps,
+            ..
         } = self.params;
 
         // 1. Explicit terms, weighted by (1 − φ).
@@ -121,34 +131,78 @@ impl FluidSolver {
         }
         // Hook: the random stress divergence (∇·S/ρ, weighted alike) is added here.
 
-        // 2. Predictor pressure makes the explicit drive divergence-free.
-        divergence_center(&g, &self.explicit, &mut self.cell_scratch);
-        self.cell_scratch.par_iter_mut().for_each(|d| *d *= rho);
-        self.poisson
-            .solve(&self.cell_scratch, &mut self.pressure_predictor);
-        add_gradient(&g, &self.pressure_predictor, -1.0 / rho, &mut self.explicit);
+        // 2. Predictor pressure.
+        match self.params.pressure_scheme {
+            PressureScheme::Paper => {
+                // p* makes the explicit drive divergence-free (paper Eq. 10).
+                divergence_center(&g, &self.explicit, &mut self.cell_scratch);
+                self.cell_scratch.par_iter_mut().for_each(|d| *d *= rho);
+                self.poisson
+                    .solve(&self.cell_scratch, &mut self.pressure_predictor);
+                add_gradient(&g, &self.pressure_predictor, -1.0 / rho, &mut self.explicit);
+            }
+            PressureScheme::Incremental => {
+                // p* = p^n, its gradient acting on the fluid only, like the body force; the
+                // corrector's p' is then only the increment, which vanishes in steady flow.
+                self.pressure_predictor.copy_from_slice(&self.pressure);
+                for c in self.gradient.components_mut() {
+                    c.par_iter_mut().for_each(|x| *x = 0.0);
+                }
+                add_gradient(&g, &self.pressure_predictor, -1.0 / rho, &mut self.gradient);
+                for (c, (f, grad)) in self
+                    .explicit
+                    .components_mut()
+                    .into_iter()
+                    .zip(self.gradient.components())
+                    .enumerate()
+                {
+                    f.par_iter_mut()
+                        .zip(grad.par_iter().zip(forcing.phi[c].par_iter()))
+                        .for_each(|(f, (gr, p))| *f += (1.0 - p) * gr);
+                }
+            }
+        }
 
         // 3. Viscous sub-steps with the rigid forcing between them.
         let tau = dt / f64::from(substeps);
+        self.pressure.copy_from_slice(&self.pressure_predictor);
         for s in 0..substeps {
             self.crank_nicolson(tau);
             if s + 1 < substeps {
                 forcing.apply(&mut self.velocity);
+                if self.params.project_substeps {
+                    self.project(tau);
+                }
             }
         }
 
         // 4. Corrector: force the bodies, project with p'.
         forcing.apply(&mut self.velocity);
-        divergence_center(&g, &self.velocity, &mut self.cell_scratch);
-        let scale = rho / dt;
+        self.project(dt);
+        // 5. Hold the bodies' interiors: the projection put back a potential flow through
+        //    them; zero it where φ ≥ SOLID_INTERIOR and project again (alternating projections).
+        for _ in 0..self.params.solid_iterations {
+            forcing.clear_interior(&mut self.velocity);
+            self.project(dt);
+        }
+    }
+
+    /// `∇²p' = (ρ/τ) ∇·v`, `v ← v − (τ/ρ) ∇p'`; p' is added to the pressure (as an
+    /// impulse over the step when τ is a sub-step).
+    fn project(&mut self, tau: f64) {
+        let g = &self.grid;
+        let rho = self.params.density;
+        divergence_center(g, &self.velocity, &mut self.cell_scratch);
+        let scale = rho / tau;
         self.cell_scratch.par_iter_mut().for_each(|d| *d *= scale);
         self.poisson
             .solve(&self.cell_scratch, &mut self.pressure_corrector);
-        add_gradient(&g, &self.pressure_corrector, -dt / rho, &mut self.velocity);
+        add_gradient(g, &self.pressure_corrector, -tau / rho, &mut self.velocity);
+        let weight = tau / self.params.dt;
         self.pressure
             .par_iter_mut()
-            .zip(self.pressure_predictor.par_iter().zip(&self.pressure_corrector))
-            .for_each(|(p, (a, b))| *p = a + b);
+            .zip(self.pressure_corrector.par_iter())
+            .for_each(|(p, b)| *p += weight * b);
     }
 
     /// v ← CN step of τ with drive f̃: v' = 2 (1 − ατ∇²)⁻¹ (v + τ f̃/2) − v.

@@ -40,7 +40,11 @@ impl Velocity {
     pub fn max_abs(&self) -> f64 {
         self.components()
             .iter()
-            .map(|c| c.par_iter().fold(|| 0.0f64, |m, x| m.max(x.abs())).reduce(|| 0.0, f64::max))
+            .map(|c| {
+                c.par_iter()
+                    .fold(|| 0.0f64, |m, x| m.max(x.abs()))
+                    .reduce(|| 0.0, f64::max)
+            })
             .fold(0.0, f64::max)
     }
 }
@@ -137,7 +141,9 @@ mod tests {
     #[test]
     fn divergence_of_gradient_is_the_solver_laplacian() {
         let g = Grid::new(6, 4, 8, 0.3);
-        let p: Vec<f64> = (0..g.cells()).map(|n| ((n * 37 % 11) as f64).sin()).collect();
+        let p: Vec<f64> = (0..g.cells())
+            .map(|n| ((n * 37 % 11) as f64).sin())
+            .collect();
         let mut vel = Velocity::zeros(&g);
         add_gradient(&g, &p, 1.0, &mut vel);
         let mut div = vec![0.0; g.cells()];

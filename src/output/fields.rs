@@ -44,7 +44,9 @@ pub fn write_fields(model: &Model, pressure_factor: f64, path: &Path) -> std::io
     let phi = to_vtk_order(
         g,
         |i, j, k| {
-            let s = model.membrane.signed_distance(g.position(Location::Center, i, j, k));
+            let s = model
+                .membrane
+                .signed_distance(g.position(Location::Center, i, j, k));
             [smoothed_profile(s, xi) as f32, 0.0, 0.0]
         },
         1,
@@ -53,10 +55,26 @@ pub fn write_fields(model: &Model, pressure_factor: f64, path: &Path) -> std::io
         path,
         g,
         &[
-            CellArray { name: "velocity", components: 3, values: velocity },
-            CellArray { name: "pressure", components: 1, values: pressure },
-            CellArray { name: "pressure_total", components: 1, values: total },
-            CellArray { name: "phi", components: 1, values: phi },
+            CellArray {
+                name: "velocity",
+                components: 3,
+                values: velocity,
+            },
+            CellArray {
+                name: "pressure",
+                components: 1,
+                values: pressure,
+            },
+            CellArray {
+                name: "pressure_total",
+                components: 1,
+                values: total,
+            },
+            CellArray {
+                name: "phi",
+                components: 1,
+                values: phi,
+            },
         ],
     )
 }

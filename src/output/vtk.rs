@@ -59,7 +59,11 @@ pub fn write_image_data(path: &Path, g: &Grid, arrays: &[CellArray]) -> std::io:
 }
 
 /// VTK cell ordering is x fastest; the grid's is z fastest. Reorders a cell array.
-pub fn to_vtk_order(g: &Grid, values: impl Fn(usize, usize, usize) -> [f32; 3], components: usize) -> Vec<f32> {
+pub fn to_vtk_order(
+    g: &Grid,
+    values: impl Fn(usize, usize, usize) -> [f32; 3],
+    components: usize,
+) -> Vec<f32> {
     let mut out = Vec::with_capacity(components * g.cells());
     for k in 0..g.nz {
         for j in 0..g.ny {
@@ -104,21 +108,36 @@ mod tests {
             &path,
             &g,
             &[
-                CellArray { name: "s", components: 1, values: scalar.clone() },
-                CellArray { name: "v", components: 3, values: vector.clone() },
+                CellArray {
+                    name: "s",
+                    components: 1,
+                    values: scalar.clone(),
+                },
+                CellArray {
+                    name: "v",
+                    components: 3,
+                    values: vector.clone(),
+                },
             ],
         )
         .unwrap();
         let bytes = std::fs::read(&path).unwrap();
         let text = String::from_utf8_lossy(&bytes);
         assert!(text.contains("WholeExtent=\"0 3 0 2 0 2\""));
-        assert!(text.contains("Name=\"v\" NumberOfComponents=\"3\" format=\"appended\" offset=\"56\""));
+        assert!(
+            text.contains("Name=\"v\" NumberOfComponents=\"3\" format=\"appended\" offset=\"56\"")
+        );
         let marker = b"encoding=\"raw\">\n   _";
-        let start = bytes.windows(marker.len()).position(|w| w == marker).unwrap() + marker.len();
+        let start = bytes
+            .windows(marker.len())
+            .position(|w| w == marker)
+            .unwrap()
+            + marker.len();
         let n = u64::from_le_bytes(bytes[start..start + 8].try_into().unwrap());
         assert_eq!(n, 48);
         let second = start + 8 + 48;
-        let first_vec = f32::from_le_bytes(bytes[second + 8 + 12..second + 8 + 16].try_into().unwrap());
+        let first_vec =
+            f32::from_le_bytes(bytes[second + 8 + 12..second + 8 + 16].try_into().unwrap());
         assert_eq!(first_vec, vector[3]); // the second cell's x-index: 1
         assert_eq!(vector[3], 1.0);
         std::fs::remove_dir_all(&dir).unwrap();

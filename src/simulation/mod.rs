@@ -58,6 +58,8 @@ pub struct Summary {
     /// Open area fraction of the membrane's mid-plane as built (mean of 1 − φ).
     pub porosity: f64,
     pub porosity_nominal: f64,
+    /// Fraction of the final mid-plane flow carried inside the solid (φ > 1/2).
+    pub solid_leakage: f64,
     /// Largest max|∇·v| h / max|v| after any step.
     pub max_relative_divergence: f64,
     pub threads: usize,
@@ -78,7 +80,11 @@ struct TimeseriesRow {
 }
 
 fn write_row(w: &mut csv::Writer<std::fs::File>, r: &TimeseriesRow) -> csv::Result<()> {
-    let mut rec = vec![format!("{:.6e}", r.t), r.stage.clone(), format!("{:.9e}", r.flux)];
+    let mut rec = vec![
+        format!("{:.6e}", r.t),
+        r.stage.clone(),
+        format!("{:.9e}", r.flux),
+    ];
     rec.extend(r.per_pore.iter().map(|j| format!("{j:.9e}")));
     rec.extend([
         format!("{:.9e}", r.volume),
@@ -118,8 +124,15 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
     let mut header = vec!["t".to_string(), "stage".into(), "flux".into()];
     header.extend((0..pores).map(|p| format!("flux_pore_{p}")));
     header.extend(
-        ["permeate_volume", "resistance", "p_over_j", "j_over_j0", "re_p", "divergence"]
-            .map(String::from),
+        [
+            "permeate_volume",
+            "resistance",
+            "p_over_j",
+            "j_over_j0",
+            "re_p",
+            "divergence",
+        ]
+        .map(String::from),
     );
     ts.write_record(&header)?;
 
@@ -196,7 +209,11 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
             }
             if model.steps % snapshot_every == 0 || (last && si + 1 == sc.stage.len()) {
                 let name = format!("fields_{:06}.vti", snapshots.len());
-                write_fields(&model, stage.pressure_factor, &out.join("snapshots").join(&name))?;
+                write_fields(
+                    &model,
+                    stage.pressure_factor,
+                    &out.join("snapshots").join(&name),
+                )?;
                 snapshots.push((model.time, format!("snapshots/{name}")));
                 write_collection(&out.join("fields.pvd"), &snapshots)?;
             }
@@ -242,6 +259,7 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
         viscous_substeps: model.setup.substeps.count,
         porosity,
         porosity_nominal: model.setup.scales.porosity_nominal,
+        solid_leakage: model.solid_leakage(),
         max_relative_divergence: max_div,
         threads: rayon::current_num_threads(),
         stages,

@@ -40,7 +40,12 @@ impl Progress {
     }
 
     fn message(t: f64, total: f64, flux: f64) -> String {
-        format!("t = {:.4} / {:.4} µs  J = {:.5} m/s", t * 1e6, total * 1e6, flux)
+        format!(
+            "t = {:.4} / {:.4} µs  J = {:.5} m/s",
+            t * 1e6,
+            total * 1e6,
+            flux
+        )
     }
 
     pub fn update(&mut self, step: u64, t: f64, flux: f64) {

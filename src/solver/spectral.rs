@@ -64,7 +64,15 @@ pub struct SpectralSolver {
 impl SpectralSolver {
     /// Plans the solve on `n` x-lines (cells or nodes, see [`XBoundary`]) × `ny` × `nz`,
     /// cell size `h`. `ny` and `nz` must be even.
-    pub fn new(n: usize, ny: usize, nz: usize, h: f64, bc: XBoundary, beta: f64, gamma: f64) -> Self {
+    pub fn new(
+        n: usize,
+        ny: usize,
+        nz: usize,
+        h: f64,
+        bc: XBoundary,
+        beta: f64,
+        gamma: f64,
+    ) -> Self {
         assert!(n >= 2 && ny >= 2 && nz >= 2 && ny % 2 == 0 && nz % 2 == 0);
         let nzc = nz / 2 + 1;
         let mut real_planner = RealFftPlanner::<f64>::new();
@@ -103,7 +111,11 @@ impl SpectralSolver {
         let last = self.n - 1;
         match self.bc {
             XBoundary::DirichletAtFace => {
-                let diag = if i == 0 || i == last { centre - off } else { centre };
+                let diag = if i == 0 || i == last {
+                    centre - off
+                } else {
+                    centre
+                };
                 (off, diag, off)
             }
             XBoundary::NeumannAtNode => {
@@ -209,8 +221,12 @@ impl SpectralSolver {
                     // (what is there is round-off, which the real inverse FFT rejects).
                     row[0].im = 0.0;
                     row[nzc - 1].im = 0.0;
-                    c2r.process_with_scratch(row, &mut real[j * nz..(j + 1) * nz], &mut s.real_scratch)
-                        .expect("FFT lengths match the plan");
+                    c2r.process_with_scratch(
+                        row,
+                        &mut real[j * nz..(j + 1) * nz],
+                        &mut s.real_scratch,
+                    )
+                    .expect("FFT lengths match the plan");
                 }
             });
     }
@@ -280,7 +296,11 @@ impl SpectralSolver {
                             if i == n - 1 { -c } else { x[idx(i + 1, j, k)] },
                         ),
                         XBoundary::NeumannAtNode => (
-                            if i == 0 { x[idx(1, j, k)] } else { x[idx(i - 1, j, k)] },
+                            if i == 0 {
+                                x[idx(1, j, k)]
+                            } else {
+                                x[idx(i - 1, j, k)]
+                            },
                             if i == n - 1 {
                                 x[idx(n - 2, j, k)]
                             } else {
@@ -288,7 +308,10 @@ impl SpectralSolver {
                             },
                         ),
                     };
-                    let lap = (left + right + x[idx(i, jp, k)] + x[idx(i, jm, k)]
+                    let lap = (left
+                        + right
+                        + x[idx(i, jp, k)]
+                        + x[idx(i, jm, k)]
                         + x[idx(i, j, kp)]
                         + x[idx(i, j, km)]
                         - 6.0 * c)
@@ -306,10 +329,14 @@ mod tests {
 
     /// Seeded pseudo-random data (a 64-bit LCG: enough for test vectors).
     fn noise(len: usize, seed: u64) -> Vec<f64> {
-        let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        let mut s = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (0..len)
             .map(|_| {
-                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
                 (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
             })
             .collect()
@@ -375,7 +402,10 @@ mod tests {
             solver.solve(&rhs, &mut fast);
             let dense = dense_solve(&solver, &rhs);
             // Both are exact solves of a well-conditioned 120×120 system: round-off only.
-            assert!(max_rel_diff(&fast, &dense) < 1e-11, "{bc:?} β={beta} γ={gamma}");
+            assert!(
+                max_rel_diff(&fast, &dense) < 1e-11,
+                "{bc:?} β={beta} γ={gamma}"
+            );
         }
     }
 
@@ -383,7 +413,11 @@ mod tests {
     fn inverts_its_own_operator_to_round_off() {
         for &bc in &[XBoundary::DirichletAtFace, XBoundary::NeumannAtNode] {
             let (n, ny, nz) = (17, 12, 10);
-            let beta = if bc == XBoundary::NeumannAtNode { 1.0 } else { 0.0 };
+            let beta = if bc == XBoundary::NeumannAtNode {
+                1.0
+            } else {
+                0.0
+            };
             let mut solver = SpectralSolver::new(n, ny, nz, 1e-8, bc, beta, -1e-16);
             let x = noise(n * ny * nz, 3);
             let mut b = vec![0.0; x.len()];

@@ -31,7 +31,10 @@ pub fn run(options: &Options) -> anyhow::Result<Vec<Row>> {
         let (j, reference, _, steady, _) = membrane_flux(name, cpd)?;
         rows.push(Row::new(
             "clean-membrane",
-            format!("{name} J0, d/{cpd}{}", if steady { "" } else { " (NOT steady)" }),
+            format!(
+                "{name} J0, d/{cpd}{}",
+                if steady { "" } else { " (NOT steady)" }
+            ),
             j,
             reference,
             FLUX_TOLERANCE,

@@ -7,8 +7,8 @@ pub mod solvers;
 
 use serde::Serialize;
 
-use crate::model::Model;
 use crate::diagnostics::SteadyDetector;
+use crate::model::Model;
 
 /// One checked quantity.
 #[derive(Debug, Clone, Serialize)]
@@ -27,7 +27,14 @@ pub struct Row {
 }
 
 impl Row {
-    pub fn new(case: &str, quantity: String, measured: f64, reference: f64, tolerance: f64, note: &str) -> Self {
+    pub fn new(
+        case: &str,
+        quantity: String,
+        measured: f64,
+        reference: f64,
+        tolerance: f64,
+        note: &str,
+    ) -> Self {
         let rel_error = if reference == 0.0 {
             measured.abs()
         } else {
@@ -79,7 +86,11 @@ pub fn settle(model: &mut Model, max_steps: u64) -> (f64, bool, f64) {
     for _ in 0..max_steps {
         model.step(1.0);
         j = model.flux().0;
-        let div = crate::operators::relative_divergence(&model.fluid.grid, &model.fluid.velocity, &mut scratch);
+        let div = crate::operators::relative_divergence(
+            &model.fluid.grid,
+            &model.fluid.velocity,
+            &mut scratch,
+        );
         max_div = max_div.max(div);
         if detector.push(model.time, j) {
             return (j, true, max_div);

@@ -69,7 +69,10 @@ pub fn run(options: &Options) -> Vec<Row> {
         errors.push(((j - reference) / reference).abs());
         rows.push(Row::new(
             "poiseuille",
-            format!("pipe flux, d/{cpd}{}", if steady { "" } else { " (NOT steady)" }),
+            format!(
+                "pipe flux, d/{cpd}{}",
+                if steady { "" } else { " (NOT steady)" }
+            ),
             j,
             reference,
             FLUX_TOLERANCE,

@@ -17,7 +17,9 @@ fn noise(len: usize, seed: u64) -> Vec<f64> {
     let mut s = seed;
     (0..len)
         .map(|_| {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         })
         .collect()
@@ -47,9 +49,19 @@ fn manufactured(bc: XBoundary, n: usize) -> f64 {
     let k2 = PI * PI + 4.0 * PI * PI + 4.0 * PI * PI;
     let (lines, beta, gamma, x_of) = match bc {
         // p = sin(π x) cos(2π y) cos(2π z): zero on x = 0, 1 (cells at (i+½)h).
-        XBoundary::DirichletAtFace => (n, 0.0, 1.0, (|i: usize, h: f64| (i as f64 + 0.5) * h) as fn(usize, f64) -> f64),
+        XBoundary::DirichletAtFace => (
+            n,
+            0.0,
+            1.0,
+            (|i: usize, h: f64| (i as f64 + 0.5) * h) as fn(usize, f64) -> f64,
+        ),
         // u = cos(π x) cos(2π y) cos(2π z): ∂u/∂x = 0 on x = 0, 1 (nodes at i h); Helmholtz.
-        XBoundary::NeumannAtNode => (n + 1, 1.0, -0.01, (|i: usize, h: f64| i as f64 * h) as fn(usize, f64) -> f64),
+        XBoundary::NeumannAtNode => (
+            n + 1,
+            1.0,
+            -0.01,
+            (|i: usize, h: f64| i as f64 * h) as fn(usize, f64) -> f64,
+        ),
     };
     let exact_fn = |x: f64, y: f64, z: f64| -> f64 {
         let fx = match bc {
@@ -81,11 +93,35 @@ pub fn run() -> Vec<Row> {
     let case = "solvers";
     let note_id = "exact solve of the discrete operator: round-off";
     let mut rows = vec![
-        Row::new(case, "Poisson (Dirichlet) inverts L_h".into(), identity(XBoundary::DirichletAtFace, 0.0, -1e-16), 0.0, IDENTITY_TOLERANCE, note_id),
-        Row::new(case, "Helmholtz v,w (Dirichlet) inverts 1−αL_h".into(), identity(XBoundary::DirichletAtFace, 1.0, -3e-16), 0.0, IDENTITY_TOLERANCE, note_id),
-        Row::new(case, "Helmholtz u (Neumann) inverts 1−αL_h".into(), identity(XBoundary::NeumannAtNode, 1.0, -3e-16), 0.0, IDENTITY_TOLERANCE, note_id),
+        Row::new(
+            case,
+            "Poisson (Dirichlet) inverts L_h".into(),
+            identity(XBoundary::DirichletAtFace, 0.0, -1e-16),
+            0.0,
+            IDENTITY_TOLERANCE,
+            note_id,
+        ),
+        Row::new(
+            case,
+            "Helmholtz v,w (Dirichlet) inverts 1−αL_h".into(),
+            identity(XBoundary::DirichletAtFace, 1.0, -3e-16),
+            0.0,
+            IDENTITY_TOLERANCE,
+            note_id,
+        ),
+        Row::new(
+            case,
+            "Helmholtz u (Neumann) inverts 1−αL_h".into(),
+            identity(XBoundary::NeumannAtNode, 1.0, -3e-16),
+            0.0,
+            IDENTITY_TOLERANCE,
+            note_id,
+        ),
     ];
-    for (bc, name) in [(XBoundary::DirichletAtFace, "Poisson sin·cos·cos"), (XBoundary::NeumannAtNode, "Helmholtz cos·cos·cos")] {
+    for (bc, name) in [
+        (XBoundary::DirichletAtFace, "Poisson sin·cos·cos"),
+        (XBoundary::NeumannAtNode, "Helmholtz cos·cos·cos"),
+    ] {
         let (e1, e2) = (manufactured(bc, 16), manufactured(bc, 32));
         rows.push(Row::new(
             case,

@@ -1,0 +1,130 @@
+//! Bad scenarios stop before any work with an error that names the key, the value and what
+//! was expected (exit code 2 from the CLI); `--set` overrides are read as TOML.
+
+use std::process::Command;
+
+use foulsim::config::{load_scenario, parse_scenario, ConfigError};
+
+fn error_of(toml: &str) -> String {
+    parse_scenario(toml, &[])
+        .expect_err("must be rejected")
+        .to_string()
+}
+
+#[test]
+fn defaults_are_the_paper() {
+    let s = parse_scenario("", &[]).unwrap();
+    assert_eq!(s.domain.length, [1.6e-6, 0.8e-6, 0.8e-6]);
+    assert_eq!(s.numerics.cells_per_diameter, 9);
+    assert_eq!(s.numerics.dt, 0.4e-9);
+    assert_eq!(s.membrane.pores, [2, 2]);
+    assert_eq!(s.drive.pressure_gradient, -2.0e11);
+    assert_eq!(s.particles.hamaker, 4.7e-20);
+    assert_eq!(s.stage.len(), 1);
+}
+
+#[test]
+fn unknown_key_is_named() {
+    let e = error_of("[membrane]\npore_diam = 3e-7\n");
+    assert!(
+        e.contains("pore_diam") && e.contains("pore_diameter"),
+        "{e}"
+    );
+}
+
+#[test]
+fn wrong_type_is_named() {
+    let e = error_of("[numerics]\ncells_per_diameter = \"nine\"\n");
+    assert!(e.contains("cells_per_diameter"), "{e}");
+}
+
+#[test]
+fn negative_size_names_key_and_value() {
+    let e = error_of("[membrane]\nthickness = -4e-7\n");
+    assert!(
+        e.contains("membrane.thickness") && e.contains("-0.0000004"),
+        "{e}"
+    );
+}
+
+#[test]
+fn pore_wider_than_its_lattice_cell() {
+    let e = error_of("[membrane]\npore_diameter = 450e-9\n");
+    assert!(
+        e.contains("membrane.pore_diameter") && e.contains("lattice cell"),
+        "{e}"
+    );
+}
+
+#[test]
+fn length_not_whole_cells() {
+    let e = error_of("[domain]\nlength = [1.6e-6, 0.805e-6, 0.8e-6]\n");
+    assert!(
+        e.contains("domain.length[1]") && e.contains("whole number"),
+        "{e}"
+    );
+}
+
+#[test]
+fn membrane_outside_domain() {
+    let e = error_of("[membrane]\ncenter_x = 1.5e-6\n");
+    assert!(
+        e.contains("membrane.center_x") && e.contains("inside the domain"),
+        "{e}"
+    );
+}
+
+#[test]
+fn empty_stage_list() {
+    let e = error_of("stage = []\n");
+    assert!(e.contains("`stage`") && e.contains("at least one"), "{e}");
+}
+
+#[test]
+fn impossible_restitution_and_initial_keyword() {
+    assert!(error_of("[particles]\nrestitution = 1.5\n").contains("particles.restitution"));
+    assert!(error_of("[particles]\ninitial = \"lattice\"\n").contains("particles.initial"));
+}
+
+#[test]
+fn set_overrides_are_toml() {
+    let s = load_scenario(
+        "clean-dm3",
+        &[
+            "numerics.cells_per_diameter=6".into(),
+            "membrane.pores=[1,1]".into(),
+            "stage.0.duration=1e-7".into(),
+        ],
+    )
+    .unwrap();
+    assert_eq!(s.numerics.cells_per_diameter, 6);
+    assert_eq!(s.membrane.pores, [1, 1]);
+    assert_eq!(s.stage[0].duration, 1e-7);
+    let e = load_scenario("clean-dm3", &["numerics.cells_per_diameter=7".into()]).unwrap_err();
+    assert!(matches!(e, ConfigError::Value { .. }), "{e}");
+}
+
+#[test]
+fn cli_exits_2_on_bad_scenario_before_work() {
+    let dir = std::env::temp_dir().join(format!("foulsim-cfg-{}", std::process::id()));
+    let out = Command::new(env!("CARGO_BIN_EXE_foulsim"))
+        .args([
+            "run",
+            "clean-dm3",
+            "--set",
+            "membrane.thickness=-1",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("membrane.thickness"), "{stderr}");
+    assert!(!dir.exists(), "no output before validation");
+    let out = Command::new(env!("CARGO_BIN_EXE_foulsim"))
+        .args(["run", "no-such-scenario.toml"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}

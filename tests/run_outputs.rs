@@ -1,0 +1,106 @@
+//! `foulsim run` writes the files of DESIGN.md §6 with the columns and keys users rely on.
+
+use std::process::Command;
+
+#[test]
+fn run_writes_scenario_timeseries_summary_and_vtk() {
+    let dir = std::env::temp_dir().join(format!("foulsim-run-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = Command::new(env!("CARGO_BIN_EXE_foulsim"))
+        .args(["run", "demo", "--set", "stage.0.duration=4e-8", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    for derived in ["cells", "Re_p", "viscous CFL", "Debye length", "porosity"] {
+        assert!(stdout.contains(derived), "missing `{derived}` in {stdout}");
+    }
+
+    let resolved = std::fs::read_to_string(dir.join("scenario.toml")).unwrap();
+    let again = foulsim::config::parse_scenario(&resolved, &[]).unwrap();
+    assert_eq!(again.stage[0].duration, 4e-8);
+
+    let ts = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+    let header: Vec<&str> = ts.lines().next().unwrap().split(',').collect();
+    for col in [
+        "t",
+        "stage",
+        "flux",
+        "flux_pore_0",
+        "flux_pore_3",
+        "permeate_volume",
+        "resistance",
+    ] {
+        assert!(header.contains(&col), "missing column {col}: {header:?}");
+    }
+    assert!(ts.lines().count() >= 3);
+
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "j0",
+        "membrane_resistance",
+        "steps",
+        "wall_seconds",
+        "cells",
+        "porosity",
+    ] {
+        assert!(summary.get(key).is_some(), "summary lacks {key}");
+    }
+    assert_eq!(summary["steps"], 100);
+    assert_eq!(summary["cells"], 64 * 32 * 32);
+    let j0 = summary["j0"].as_f64().unwrap();
+    let r = summary["membrane_resistance"].as_f64().unwrap();
+    // R = ΔP / (μ J0) with ΔP = 320 kPa, μ = 1 mPa s.
+    assert!((r * 1e-3 * j0 / 320e3 - 1.0).abs() < 1e-9);
+
+    let pvd = std::fs::read_to_string(dir.join("fields.pvd")).unwrap();
+    assert!(pvd.contains("snapshots/fields_000000.vti"));
+    let vti = std::fs::read(dir.join("snapshots/fields_000000.vti")).unwrap();
+    let head = String::from_utf8_lossy(&vti[..600]);
+    assert!(head.contains("ImageData") && head.contains("WholeExtent=\"0 64 0 32 0 32\""));
+    for name in ["velocity", "pressure", "phi"] {
+        assert!(String::from_utf8_lossy(&vti).contains(&format!("Name=\"{name}\"")));
+    }
+    // 4 arrays: velocity (3 × 4 bytes) + 3 scalars, each with an 8-byte header.
+    let cells = 64 * 32 * 32;
+    let data_bytes = 4 * (8 + 4 * cells) + 4 * 2 * 4 * cells;
+    assert!(vti.len() > data_bytes, "{} bytes", vti.len());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn validate_json_has_the_contract_fields_and_lists_scenarios() {
+    let out = Command::new(env!("CARGO_BIN_EXE_foulsim"))
+        .args(["validate", "solvers", "--json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    for line in text.lines() {
+        let v: serde_json::Value = serde_json::from_str(line).unwrap();
+        for key in [
+            "case",
+            "measured",
+            "reference",
+            "rel_error",
+            "tolerance",
+            "pass",
+        ] {
+            assert!(v.get(key).is_some(), "{line}");
+        }
+    }
+    let list = Command::new(env!("CARGO_BIN_EXE_foulsim"))
+        .arg("scenarios")
+        .output()
+        .unwrap();
+    let list = String::from_utf8_lossy(&list.stdout);
+    for name in ["demo", "clean-dm2.5", "clean-dm3", "clean-dm3.6"] {
+        assert!(list.contains(name));
+    }
+}
