@@ -100,7 +100,7 @@ fn set_overrides_are_toml() {
     assert_eq!(s.numerics.cells_per_diameter, 6);
     assert_eq!(s.membrane.pores, [1, 1]);
     assert_eq!(s.stage[0].duration, 1e-7);
-    let e = load_scenario("clean-dm3", &["numerics.cells_per_diameter=7".into()]).unwrap_err();
+    let e = load_scenario("clean-dm3", &["numerics.cells_per_diameter=1".into()]).unwrap_err();
     assert!(matches!(e, ConfigError::Value { .. }), "{e}");
 }
 

@@ -67,10 +67,11 @@ fn run_writes_scenario_timeseries_summary_and_vtk() {
     for name in ["velocity", "pressure", "phi"] {
         assert!(String::from_utf8_lossy(&vti).contains(&format!("Name=\"{name}\"")));
     }
-    // 4 arrays: velocity (3 × 4 bytes) + 3 scalars, each with an 8-byte header.
+    // 4 arrays, each with an 8-byte size header: velocity (3 floats per cell) and three
+    // scalars (1 float each), Float32; plus under 2 kB of XML.
     let cells = 64 * 32 * 32;
-    let data_bytes = 4 * (8 + 4 * cells) + 4 * 2 * 4 * cells;
-    assert!(vti.len() > data_bytes, "{} bytes", vti.len());
+    let data_bytes = 4 * 8 + (3 + 3) * 4 * cells;
+    assert!(vti.len() > data_bytes && vti.len() < data_bytes + 2000, "{} bytes", vti.len());
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -175,7 +175,7 @@ impl Scenario {
         let [lx, ly, lz] = self.domain.length;
         for (a, &len) in [ly, lz].iter().enumerate() {
             let cells = (len / h).round() as usize;
-            if cells % 2 != 0 {
+            if !cells.is_multiple_of(2) {
                 return Err(bad(
                     &format!("domain.length[{}] ({})", a + 1, axes[a + 1]),
                     len,

@@ -16,6 +16,7 @@
 //! with α = c/2 (h = ν = 1): one small dense solve.
 
 use crate::geometry::smoothed_profile;
+use crate::solver::dense::gauss_solve;
 
 /// Half-width of the calibration channel, cells: wide enough that curvature-free
 /// flat-wall behaviour is measured (δ changes by < 0.002 cells from 20 to 40).
@@ -55,33 +56,6 @@ pub fn plane_wall_offset(c: f64, xi_cells: f64) -> f64 {
         delta_sum += b * ((flux / exact).cbrt() - 1.0);
     }
     delta_sum / OFFSETS as f64
-}
-
-/// Gaussian elimination with partial pivoting on an augmented n × (n+1) matrix.
-fn gauss_solve(mut a: Vec<Vec<f64>>) -> Vec<f64> {
-    let n = a.len();
-    for p in 0..n {
-        let piv = (p..n)
-            .max_by(|&x, &y| a[x][p].abs().total_cmp(&a[y][p].abs()))
-            .expect("non-empty");
-        a.swap(p, piv);
-        let (top, rest) = a.split_at_mut(p + 1);
-        let pivot_row = &top[p];
-        for row in rest.iter_mut() {
-            let f = row[p] / pivot_row[p];
-            if f != 0.0 {
-                for c in p..=n {
-                    row[c] -= f * pivot_row[c];
-                }
-            }
-        }
-    }
-    let mut x = vec![0.0; n];
-    for r in (0..n).rev() {
-        let s: f64 = (r + 1..n).map(|c| a[r][c] * x[c]).sum();
-        x[r] = (a[r][n] - s) / a[r][r];
-    }
-    x
 }
 
 /// The sub-step number c₀ = ν τ / h² at which the flat-wall offset vanishes (bisection;

@@ -191,7 +191,7 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
                 j0 = Some((j, model.time));
             }
             let last = n + 1 == steps;
-            if model.steps % output_every == 0 || last {
+            if model.steps.is_multiple_of(output_every) || last {
                 let row = TimeseriesRow {
                     t: model.time,
                     stage: stage.name.clone(),
@@ -207,7 +207,7 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
                 write_row(&mut ts, &row)?;
                 ts.flush()?;
             }
-            if model.steps % snapshot_every == 0 || (last && si + 1 == sc.stage.len()) {
+            if model.steps.is_multiple_of(snapshot_every) || (last && si + 1 == sc.stage.len()) {
                 let name = format!("fields_{:06}.vti", snapshots.len());
                 write_fields(
                     &model,

@@ -73,7 +73,7 @@ impl SpectralSolver {
         beta: f64,
         gamma: f64,
     ) -> Self {
-        assert!(n >= 2 && ny >= 2 && nz >= 2 && ny % 2 == 0 && nz % 2 == 0);
+        assert!(n >= 2 && ny >= 2 && nz >= 2 && ny.is_multiple_of(2) && nz.is_multiple_of(2));
         let nzc = nz / 2 + 1;
         let mut real_planner = RealFftPlanner::<f64>::new();
         let mut planner = FftPlanner::<f64>::new();
@@ -357,27 +357,10 @@ mod tests {
                 a[r][c] = col[r];
             }
         }
-        for r in 0..m {
-            a[r][m] = rhs[r];
+        for (row, &b) in a.iter_mut().zip(rhs) {
+            row[m] = b;
         }
-        for p in 0..m {
-            let piv = (p..m)
-                .max_by(|&x, &y| a[x][p].abs().total_cmp(&a[y][p].abs()))
-                .unwrap();
-            a.swap(p, piv);
-            for r in p + 1..m {
-                let f = a[r][p] / a[p][p];
-                for c in p..=m {
-                    a[r][c] -= f * a[p][c];
-                }
-            }
-        }
-        let mut x = vec![0.0; m];
-        for r in (0..m).rev() {
-            let s: f64 = (r + 1..m).map(|c| a[r][c] * x[c]).sum();
-            x[r] = (a[r][m] - s) / a[r][r];
-        }
-        x
+        crate::solver::dense::gauss_solve(a)
     }
 
     fn max_rel_diff(a: &[f64], b: &[f64]) -> f64 {
