@@ -39,7 +39,7 @@ enum Command {
     /// Run the physics checks and print measured against reference (exit 1 on a failure).
     ///
     /// Cases: solvers (direct solvers vs manufactured solutions), poiseuille (endless pore
-    /// vs Hagen–Poiseuille at d/R, d/1.5R, d/2R; R = --resolution, default 6),
+    /// vs Hagen–Poiseuille at d/R, d/1.5R, d/2R; R = --resolution, default 9),
     /// clean-membrane (the paper's three membranes vs Dagan–Weinbaum–Pfeffer at
     /// d/--resolution, default 9).
     Validate {

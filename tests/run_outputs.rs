@@ -71,7 +71,11 @@ fn run_writes_scenario_timeseries_summary_and_vtk() {
     // scalars (1 float each), Float32; plus under 2 kB of XML.
     let cells = 64 * 32 * 32;
     let data_bytes = 4 * 8 + (3 + 3) * 4 * cells;
-    assert!(vti.len() > data_bytes && vti.len() < data_bytes + 2000, "{} bytes", vti.len());
+    assert!(
+        vti.len() > data_bytes && vti.len() < data_bytes + 2000,
+        "{} bytes",
+        vti.len()
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -32,8 +32,8 @@ pub struct StageSummary {
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
     pub scenario: String,
-    /// Clean steady flux J0, m/s: J when first steady by the stated criterion (or the last
-    /// flux of the first stage if it never was; then `steady` is false).
+    /// Clean steady flux J0, m/s: J at the last moment of the first stage at which the flux
+    /// was steady by the stated criterion (or its last flux if never; then `steady` is false).
     pub j0: f64,
     /// Simulated time at which J0 was taken, s.
     pub j0_time: f64,
@@ -187,7 +187,7 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
                     model.time, model.steps, cfl, sc.numerics.max_cfl, vmax
                 );
             }
-            if si == 0 && j0.is_none() && steady.push(model.time, j) {
+            if si == 0 && steady.push(model.time, j) {
                 j0 = Some((j, model.time));
             }
             let last = n + 1 == steps;

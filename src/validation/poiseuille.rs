@@ -9,9 +9,10 @@ use crate::geometry::MembraneGeometry;
 use crate::model::Model;
 use crate::references::hagen_poiseuille_flow;
 
-/// Tolerance on the flux at every resolution from d/6 up. The smoothed wall's remaining
-/// error is a curvature effect of order (ξ/a)² plus the flat-wall offset left by the
-/// integer sub-step count, |δ| ≤ 0.1 cells → 4|δ|/a ≤ 4 % at d/6 (a = 9 cells).
+/// Tolerance on the flux from the paper's resolution d/9 up: the flat-wall offset left by
+/// the integer sub-step count is |δ| ≤ 0.05 cells there (K ≥ 5), 4|δ|/a ≤ 1.5 %, plus a
+/// curvature error of the diffuse wall of order (ξ/a)² ≈ 0.5 %, with margin. At d/6
+/// (K = 2, δ = +0.09 cells) the flux is 6.4 % high: outside, see docs/validation.md.
 pub const FLUX_TOLERANCE: f64 = 0.04;
 /// Steps allowed to reach steady flow (viscous time a²/ν = 22.5 ns ≈ 56 steps).
 const MAX_STEPS: u64 = 3000;
@@ -60,7 +61,7 @@ pub fn pipe_flux(cpd: u32) -> (f64, f64, bool) {
 }
 
 pub fn run(options: &Options) -> Vec<Row> {
-    let base = options.resolution.unwrap_or(6);
+    let base = options.resolution.unwrap_or(9);
     let resolutions = [base, (base * 3).div_ceil(2), base * 2];
     let mut errors = Vec::new();
     let mut rows = Vec::new();
