@@ -22,6 +22,9 @@ fn setup(velocity: V3, omega: V3) -> (FluidSolver, Coupling, RigidForcing) {
         project_substeps: false,
         solid_iterations: 0,
         pressure_scheme: PressureScheme::Incremental,
+        thermal_energy: 0.0,
+        seed: 1,
+        advection: true,
     };
     let fluid = FluidSolver::new(g.clone(), params);
     let membrane = RigidForcing::none(&g);

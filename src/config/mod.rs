@@ -183,8 +183,8 @@ pub struct Fluid {
     pub ionic_strength: f64,
     /// Valence z of the (symmetric) electrolyte's ions.
     pub valence: u32,
-    /// Landau–Lifshitz random stress on (Brownian motion). Not implemented yet: a run with it
-    /// on warns and runs deterministic.
+    /// The Landau–Lifshitz random stress (thermal fluctuations of the fluid, hence the
+    /// particles' Brownian motion), drawn from the streams of `seed`.
     pub thermal_fluctuations: bool,
 }
 

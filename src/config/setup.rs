@@ -124,6 +124,13 @@ impl Setup {
             project_substeps: n.project_substeps,
             solid_iterations: n.solid_iterations,
             pressure_scheme: n.pressure_scheme,
+            thermal_energy: if s.fluid.thermal_fluctuations {
+                BOLTZMANN * s.fluid.temperature
+            } else {
+                0.0
+            },
+            seed: s.seed,
+            advection: true,
         }
     }
 

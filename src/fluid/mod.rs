@@ -1,11 +1,12 @@
 //! The incompressible fluid step with rigid bodies forced through their smoothed profile
 //! (paper §2.1, DESIGN.md §2 "Coupling"). One step of length dt:
 //!
-//! 1. explicit terms `f = (1 − φ)(−∇·(v v) − D/ρ [+ ∇·S/ρ])` on the faces (paper Eq. 6: they
-//!    act on the fluid, not inside the bodies);
+//! 1. explicit terms `f = (1 − φ)(−∇·(v v) − D/ρ)` on the faces (paper Eq. 6: they act on
+//!    the fluid, not inside the bodies);
 //! 2. predictor pressure: `∇²p* = ρ ∇·f`, `f̃ = f − ∇p*/ρ` (divergence-free drive);
 //! 3. K sub-steps of τ = dt/K: Crank–Nicolson viscosity on the whole field,
-//!    `(1 − ν τ/2 ∇²) v' = (1 + ν τ/2 ∇²) v + τ f̃`, each but the last followed by the rigid
+//!    `(1 − ν τ/2 ∇²) v' = (1 + ν τ/2 ∇²) v + τ (f̃ + (1 − φ) ∇·S/ρ)`, the random stress S
+//!    drawn fresh for each sub-step ([`random_stress`]), each but the last followed by the rigid
 //!    forcing `v ← v + φ (v_p − v)`; the last one's result is the predictor v*
 //!    (K = 1 is the paper's scheme; K > 1 moves the effective wall onto the nominal surface,
 //!    see [`wall_offset`]);
@@ -18,6 +19,7 @@
 
 pub mod advection;
 pub mod forcing;
+pub mod random_stress;
 pub mod wall_offset;
 
 use rayon::prelude::*;
@@ -36,6 +38,9 @@ pub trait Exchange {
     fn explicit(&mut self, advection: &Velocity, pressure_gradient: Option<&Velocity>);
     /// The velocity about to be forced (and v* at the end of the predictor).
     fn forcing(&mut self, velocity: &Velocity);
+    /// The random stress's acceleration ∇·S/ρ of one sub-step of length τ (unweighted; the
+    /// predictor applies it weighted by (1 − φ), so the interiors' share goes to the bodies).
+    fn noise(&mut self, acceleration: &Velocity, tau: f64);
 }
 
 /// Fluid properties and step parameters the solver needs.
@@ -55,6 +60,12 @@ pub struct FluidParams {
     pub solid_iterations: u32,
     /// How the predictor pressure p* is obtained.
     pub pressure_scheme: PressureScheme,
+    /// Thermal energy k_B T of the random stress, J (0: no thermal fluctuations).
+    pub thermal_energy: f64,
+    /// Seed of the random stress's streams.
+    pub seed: u64,
+    /// Advance the advection term (false: the Stokes equations; validation only).
+    pub advection: bool,
 }
 
 pub use crate::config::PressureScheme;
@@ -77,6 +88,10 @@ pub struct FluidSolver {
     gradient: Velocity,
     cell_scratch: Vec<f64>,
     pressure_corrector: Vec<f64>,
+    /// The random stress (None: no thermal fluctuations) and its (1 − φ)-weighted
+    /// acceleration of the current sub-step.
+    random_stress: Option<random_stress::RandomStress>,
+    noise: Velocity,
 }
 
 impl FluidSolver {
@@ -102,6 +117,16 @@ impl FluidSolver {
             gradient: Velocity::zeros(&grid),
             cell_scratch: grid.zeros(Location::Center),
             pressure_corrector: grid.zeros(Location::Center),
+            random_stress: (params.thermal_energy > 0.0).then(|| {
+                let viscosity = params.kinematic_viscosity * params.density;
+                random_stress::RandomStress::new(
+                    &grid,
+                    params.thermal_energy,
+                    viscosity,
+                    params.seed,
+                )
+            }),
+            noise: Velocity::zeros(&grid),
             grid,
             params,
         }
@@ -134,8 +159,14 @@ impl FluidSolver {
         } = self.params;
 
         // 1. Explicit terms, weighted by (1 − φ).
-        self.advection
-            .compute(&g, &self.velocity, &mut self.explicit);
+        if self.params.advection {
+            self.advection
+                .compute(&g, &self.velocity, &mut self.explicit);
+        } else {
+            for c in self.explicit.components_mut() {
+                c.par_iter_mut().for_each(|x| *x = 0.0);
+            }
+        }
         let incremental = self.params.pressure_scheme == PressureScheme::Incremental;
         if incremental {
             // p* = p^n, its gradient acting on the fluid only, like the body force; the
@@ -157,7 +188,6 @@ impl FluidSolver {
                 *f = (1.0 - p) * (b - *f);
             });
         }
-        // Hook: the random stress divergence (∇·S/ρ, weighted alike) is added here.
 
         // 2. Predictor pressure.
         if incremental {
@@ -187,10 +217,13 @@ impl FluidSolver {
         self.pressure.copy_from_slice(&self.pressure_predictor);
         for s in 0..substeps {
             let last = s + 1 == substeps;
+            let noise = self
+                .draw_noise(tau, exchange.as_deref_mut())
+                .then_some(&forcing.phi);
             match exchange.as_mut() {
-                None => self.crank_nicolson(tau, (!last).then_some(forcing)),
+                None => self.crank_nicolson(tau, (!last).then_some(forcing), noise),
                 Some(exchange) => {
-                    self.crank_nicolson(tau, None);
+                    self.crank_nicolson(tau, None, noise);
                     exchange.forcing(&self.velocity);
                     if !last {
                         forcing.apply(&mut self.velocity);
@@ -202,6 +235,26 @@ impl FluidSolver {
                 self.project(tau);
             }
         }
+    }
+
+    /// With thermal fluctuations, draws the sub-step's random stress, writes its
+    /// acceleration ∇·S/ρ into `noise` and reports it to `exchange` (the Crank–Nicolson
+    /// step applies it weighted by (1 − φ)). Returns whether there is noise.
+    fn draw_noise<'e>(&mut self, tau: f64, exchange: Option<&mut (dyn Exchange + 'e)>) -> bool {
+        let Some(stress) = self.random_stress.as_mut() else {
+            return false;
+        };
+        stress.draw(&self.grid, tau);
+        stress.divergence(&self.grid, self.params.density, &mut self.noise);
+        if let Some(exchange) = exchange {
+            exchange.noise(&self.noise, tau);
+        }
+        true
+    }
+
+    /// Draws of the random stress made so far (its streams' counter).
+    pub fn noise_draws(&self) -> u64 {
+        self.random_stress.as_ref().map_or(0, |s| s.draws)
     }
 
     /// Step 4: the corrector with the bodies' new rigid velocity in `forcing`.
@@ -238,19 +291,26 @@ impl FluidSolver {
             .for_each(|(p, b)| *p += weight * b);
     }
 
-    /// v ← CN step of τ with drive f̃: v' = 2 (1 − ατ∇²)⁻¹ (v + τ f̃/2) − v, then, with
-    /// `forcing`, the rigid forcing v' + φ (v_p − v'). The right-hand side is built and the
-    /// result combined row by row inside the solver's transforms: no sweeps of their own.
-    fn crank_nicolson(&mut self, tau: f64, forcing: Option<&RigidForcing>) {
+    /// v ← CN step of τ with drive f̃ (plus the sub-step's noise weighted by 1 − φ, with
+    /// `noise_phi` = φ): v' = 2 (1 − ατ∇²)⁻¹ (v + τ f̃/2) − v, then, with `forcing`, the rigid forcing
+    /// v' + φ (v_p − v'). The right-hand side is built and the result combined row by row
+    /// inside the solver's transforms: no sweeps of their own.
+    fn crank_nicolson(
+        &mut self,
+        tau: f64,
+        forcing: Option<&RigidForcing>,
+        noise_phi: Option<&[Vec<f64>; 3]>,
+    ) {
         let half_tau = 0.5 * tau;
         let (ny, nz) = (self.grid.ny, self.grid.nz);
         let normal_len = self.grid.distinct_planes(Location::FaceX) * self.grid.plane_len();
-        let comps: [(&mut Vec<f64>, &Vec<f64>, bool); 3] = [
-            (&mut self.velocity.u, &self.explicit.u, true),
-            (&mut self.velocity.v, &self.explicit.v, false),
-            (&mut self.velocity.w, &self.explicit.w, false),
+        type Row<'a> = (&'a mut Vec<f64>, &'a Vec<f64>, &'a Vec<f64>, bool);
+        let comps: [Row; 3] = [
+            (&mut self.velocity.u, &self.explicit.u, &self.noise.u, true),
+            (&mut self.velocity.v, &self.explicit.v, &self.noise.v, false),
+            (&mut self.velocity.w, &self.explicit.w, &self.noise.w, false),
         ];
-        for (c, (vel, drive, normal)) in comps.into_iter().enumerate() {
+        for (c, (vel, drive, noise, normal)) in comps.into_iter().enumerate() {
             let solver = if normal {
                 &mut self.helmholtz_normal
             } else {
@@ -261,9 +321,16 @@ impl FluidSolver {
                 let v: &[f64] = vel;
                 solver.forward(|i, j, out| {
                     let at = row(i, j);
-                    for ((o, v), f) in out.iter_mut().zip(&v[at..at + nz]).zip(&drive[at..at + nz])
-                    {
-                        *o = v + half_tau * f;
+                    let rows = out.iter_mut().zip(&v[at..at + nz]).zip(&drive[at..at + nz]);
+                    if let Some(phi) = noise_phi {
+                        let weighted = noise[at..at + nz].iter().zip(&phi[c][at..at + nz]);
+                        for (((o, v), f), (n, p)) in rows.zip(weighted) {
+                            *o = v + half_tau * (f + (1.0 - p) * n);
+                        }
+                    } else {
+                        for ((o, v), f) in rows {
+                            *o = v + half_tau * f;
+                        }
                     }
                 });
             }
@@ -308,6 +375,9 @@ mod tests {
             project_substeps: false,
             solid_iterations: 0,
             pressure_scheme: PressureScheme::Incremental,
+            thermal_energy: 0.0,
+            seed: 1,
+            advection: true,
         }
     }
 

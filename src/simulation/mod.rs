@@ -116,11 +116,6 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
     std::fs::create_dir_all(out.join("snapshots"))
         .with_context(|| format!("creating output directory {}", out.display()))?;
     std::fs::write(out.join("scenario.toml"), setup.scenario.to_toml())?;
-    if setup.scenario.fluid.thermal_fluctuations {
-        eprintln!(
-            "warning: fluid.thermal_fluctuations = true, but the random stress is not implemented yet; this run is deterministic"
-        );
-    }
     let particles = crate::coupling::placement::initial_particles(&setup.scenario)?;
     let mut model = Model::with_particles(setup, particles);
     let porosity = model.porosity();
