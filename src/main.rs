@@ -53,7 +53,14 @@ enum Command {
     /// held at gaps 2a … 0.05a, vs Brenner with and without lubrication; --resolution),
     /// pair-approach (two spheres driven together, vs Brenner's free-surface series with
     /// the wall's lubrication parameters unchanged; --resolution),
-    /// pore-entry (a free sphere follows the flow into a pore; --resolution).
+    /// pore-entry (a free sphere follows the flow into a pore; --resolution). Thermal
+    /// fluctuations (statistical; error bars of two standard errors, --steps and --seed):
+    /// fluid-variance (water at rest with the random stress in a periodic box: per-cell
+    /// variance vs (2/3)(1 − 1/N) kT/(ρΔV) and a flat S(k), with and without advection;
+    /// d/9, box 2d, 4000 steps), diffusion (a free sphere moved by the noise: kinetic
+    /// temperature vs kT(1/(M + m_f/2) − 1/M_tot), D from the MSD vs Stokes–Einstein with
+    /// the periodic-box correction; d/6, box 4d, 60 000 steps, ~5 min), thermal-flux (the
+    /// clean membrane's mean flux and Re_p with the noise on and off; d/6, 1500 steps).
     Validate {
         /// Cases to run (default: all).
         cases: Vec<String>,
@@ -66,6 +73,12 @@ enum Command {
         /// Side of the periodic box of drag and torque, in particle diameters.
         #[arg(long = "box", value_name = "L")]
         box_diameters: Option<f64>,
+        /// Steps of the statistical cases (fluid-variance, diffusion).
+        #[arg(long)]
+        steps: Option<u64>,
+        /// Seed of the statistical cases' random stress (default 1).
+        #[arg(long)]
+        seed: Option<u64>,
     },
     /// DLVO interaction energy profiles V(h)/kT, particle–particle and particle–membrane
     /// (double layer, van der Waals, total), from the minimum separation to 5 Debye
@@ -181,6 +194,8 @@ fn execute(command: Command) -> anyhow::Result<ExitCode> {
             json,
             resolution,
             box_diameters,
+            steps,
+            seed,
         } => {
             let cases: Vec<String> = if cases.is_empty() {
                 validation::CASES.iter().map(|s| s.to_string()).collect()
@@ -190,6 +205,8 @@ fn execute(command: Command) -> anyhow::Result<ExitCode> {
             let options = validation::Options {
                 resolution,
                 box_diameters,
+                steps,
+                seed,
             };
             let mut rows = Vec::new();
             for case in &cases {

@@ -82,6 +82,71 @@ pub fn simple_cubic_drag(c: f64) -> f64 {
         - 3.0734 * x.powi(10))
 }
 
+/// Stokes–Einstein diffusion coefficient of an isolated sphere, D0 = kT/(6πμa), m²/s.
+pub fn stokes_einstein(kt: f64, viscosity: f64, radius: f64) -> f64 {
+    kt / (6.0 * std::f64::consts::PI * viscosity * radius)
+}
+
+/// A sphere (mass M, volume V_p) in a periodic box of volume L³ of incompressible fluid
+/// (density ρ) whose total momentum is zero: the masses the two Brownian references use.
+#[derive(Debug, Clone, Copy)]
+pub struct PeriodicSuspension {
+    /// M, kg.
+    pub particle_mass: f64,
+    /// ρ V_p, the displaced fluid's mass, kg.
+    pub displaced_mass: f64,
+    /// ρ (L³ − V_p), the fluid's mass, kg.
+    pub fluid_mass: f64,
+    /// c = V_p / L³.
+    pub concentration: f64,
+}
+
+impl PeriodicSuspension {
+    pub fn new(particle_density: f64, fluid_density: f64, radius: f64, side: f64) -> Self {
+        let vp = 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
+        let box_volume = side.powi(3);
+        PeriodicSuspension {
+            particle_mass: particle_density * vp,
+            displaced_mass: fluid_density * vp,
+            fluid_mass: fluid_density * (box_volume - vp),
+            concentration: vp / box_volume,
+        }
+    }
+
+    pub fn total_mass(&self) -> f64 {
+        self.particle_mass + self.fluid_mass
+    }
+
+    /// ⟨V_x²⟩ of the sphere, m²/s²: `kT (1/(M + m_f/2) − 1/M_tot)`.
+    /// In an incompressible fluid the sphere's equipartition mass is M + m_f/2, m_f = ρ V_p
+    /// the displaced fluid's (Zwanzig & Bixon, J. Fluid Mech. 69 (1975) 21; Hauge &
+    /// Martin-Löf, J. Stat. Phys. 7 (1973) 259): the potential flow it drags along. The
+    /// box's total momentum being zero removes one degree of freedom per direction: for a
+    /// Gaussian of mass matrix 𝕄 restricted to zero momentum, the variance of V is
+    /// kT (eᵀ𝕄⁻¹e − 1/M_tot), M_tot = M + ρ(L³ − V_p) (uniform translation has V = 1).
+    /// The periodic images change the added mass by O(c), here below 0.3 %: neglected.
+    pub fn velocity_variance(&self, kt: f64) -> f64 {
+        kt * (1.0 / (self.particle_mass + 0.5 * self.displaced_mass) - 1.0 / self.total_mass())
+    }
+
+    /// The sphere's long-time diffusion coefficient, m²/s:
+    /// `D = kT / (6πμa K(c) (1 − c)) · (M_f / M_tot)²`, K the simple-cubic drag factor
+    /// ([`simple_cubic_drag`], against the superficial velocity U of the box) — for small c
+    /// D0 (1 − 2.837 a/L + …) (Hasimoto 1959; Dünweg & Kremer, J. Chem. Phys. 99 (1993)
+    /// 6983). The friction acts on the velocity relative to the fluid's mean U_f,
+    /// F = −6πμaK (V − U) = −6πμaK(1 − c)(V − U_f), so the separation of the sphere from
+    /// the fluid's centre of mass diffuses with kT/(6πμaK(1 − c)) (the Einstein relation of
+    /// a relative coordinate does not depend on the masses); the centre of mass of sphere
+    /// and fluid is fixed, so the sphere covers the fraction M_f/M_tot of that separation.
+    /// For a heavy sphere in a small box the last factor is not small: 0.938 for alumina in
+    /// water at L = 4d.
+    pub fn diffusion(&self, kt: f64, viscosity: f64, radius: f64) -> f64 {
+        let c = self.concentration;
+        let relative = stokes_einstein(kt, viscosity, radius) / (simple_cubic_drag(c) * (1.0 - c));
+        relative * (self.fluid_mass / self.total_mass()).powi(2)
+    }
+}
+
 /// Torque on a sphere of radius a spun at Ω in a simple-cubic periodic array (one sphere
 /// per cube of side L), over the isolated 8πμa³Ω: `1/(1 − c − 1.95708 c^{10/3})`,
 /// c = (4/3)πa³/L³ (Hofmann et al., Physica A 1999, Eqs. 5.1, 5.5). The leading term
@@ -147,6 +212,35 @@ pub fn brenner_free_surface_drag(gap_over_radius: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Water at 293.15 K, a = 50 nm: D0 = 4.29e-12 m²/s.
+    #[test]
+    fn stokes_einstein_of_the_paper_particle() {
+        let kt = 1.380649e-23 * 293.15;
+        let d0 = stokes_einstein(kt, 1e-3, 50e-9);
+        assert!((d0 - 4.2945e-12).abs() < 1e-15, "{d0}");
+    }
+
+    /// Large boxes: the Brownian references tend to kT/(M + m_f/2) and to
+    /// D0 (1 − 2.837 a/L), with the first correction of the right size.
+    #[test]
+    fn periodic_brownian_references_have_the_isolated_limits() {
+        let (kt, mu, a) = (4e-21, 1e-3, 50e-9);
+        let d0 = stokes_einstein(kt, mu, a);
+        for l in [40.0 * a, 80.0 * a] {
+            // Neutrally buoyant: M = m_f, so M_f/M_tot = 1 − c exactly.
+            let s = PeriodicSuspension::new(1000.0, 1000.0, a, l);
+            let leading = 1.0 - 2.837 * a / l;
+            // The next term is O((a/L)³) and c: below 1e-4 here.
+            assert!((s.diffusion(kt, mu, a) / d0 / leading - 1.0).abs() < 2e-4);
+            let v = s.velocity_variance(kt) * 1.5 * s.particle_mass / kt;
+            assert!((v - 1.0).abs() < 1.5 * s.concentration * 3.0, "{v}");
+        }
+        // Alumina in water, L = 4d: the momentum factor (M_f/M_tot)² = 0.938.
+        let s = PeriodicSuspension::new(3970.0, 1000.0, a, 8.0 * a);
+        let f = (s.fluid_mass / s.total_mass()).powi(2);
+        assert!((f - 0.9376).abs() < 5e-4, "{f}");
+    }
 
     #[test]
     fn paper_membrane_flux() {

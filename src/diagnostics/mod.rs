@@ -2,6 +2,7 @@
 //! steadiness, and the health checks that stop an unstable run.
 
 pub mod flux;
+pub mod statistics;
 pub mod steady;
 
 pub use flux::FluxProbe;

@@ -44,7 +44,14 @@ pub struct PeriodicBox {
 
 impl PeriodicBox {
     pub fn new(cpd: u32, box_diameters: f64) -> anyhow::Result<Self> {
-        let s = load_scenario("clean-dm3", &[format!("numerics.cells_per_diameter={cpd}")])?;
+        PeriodicBox::with_sets(cpd, box_diameters, &[])
+    }
+
+    /// As [`PeriodicBox::new`] with more scenario settings (`key=value`).
+    pub fn with_sets(cpd: u32, box_diameters: f64, sets: &[String]) -> anyhow::Result<Self> {
+        let mut all = vec![format!("numerics.cells_per_diameter={cpd}")];
+        all.extend_from_slice(sets);
+        let s = load_scenario("clean-dm3", &all)?;
         let setup = Setup::new(s.clone());
         let d = s.particles.diameter;
         let n = (box_diameters * f64::from(cpd)).round() as usize;

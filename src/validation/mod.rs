@@ -1,11 +1,14 @@
 //! The physics checks of `foulsim validate`, each against an independent reference with
 //! its tolerance and the reason for it. Cases: `solvers`, `poiseuille`, `clean-membrane`
 //! (fluid); `hertz`, `dlvo`, `friction`, `rim` (particle dynamics); `drag`, `torque`,
-//! `wall-approach`, `pair-approach`, `pore-entry` (coupling).
+//! `wall-approach`, `pair-approach`, `pore-entry` (coupling); `fluid-variance`,
+//! `diffusion`, `thermal-flux` (thermal fluctuations; statistical, with error bars).
 
 pub mod clean_membrane;
+pub mod diffusion;
 pub mod dlvo;
 pub mod drag;
+pub mod fluid_variance;
 pub mod friction;
 pub mod hertz;
 pub mod pair_approach;
@@ -13,11 +16,13 @@ pub mod poiseuille;
 pub mod pore_entry;
 pub mod rim;
 pub mod solvers;
+pub mod thermal_flux;
 pub mod torque;
 pub mod wall_approach;
 
 use serde::Serialize;
 
+use crate::diagnostics::statistics::Estimate;
 use crate::diagnostics::SteadyDetector;
 use crate::model::Model;
 
@@ -32,6 +37,10 @@ pub struct Row {
     /// |measured − reference| / |reference| (or the absolute error when the reference is 0).
     pub rel_error: f64,
     pub tolerance: f64,
+    /// Statistical error bar of `measured` over |reference| (two standard errors from block
+    /// averaging; 0 for a deterministic check). A statistical check passes when
+    /// rel_error ≤ tolerance + error_bar.
+    pub error_bar: f64,
     pub pass: bool,
     /// Why this tolerance.
     pub note: String,
@@ -58,9 +67,26 @@ impl Row {
             reference,
             rel_error,
             tolerance,
+            error_bar: 0.0,
             pass: rel_error <= tolerance && measured.is_finite(),
             note: note.into(),
         }
+    }
+
+    /// A statistical check: `measured` is a mean with its standard error; the error bar is
+    /// two standard errors.
+    pub fn statistical(
+        case: &str,
+        quantity: String,
+        measured: Estimate,
+        reference: f64,
+        tolerance: f64,
+        note: &str,
+    ) -> Self {
+        let mut row = Row::new(case, quantity, measured.mean, reference, tolerance, note);
+        row.error_bar = 2.0 * measured.error / reference.abs();
+        row.pass = row.rel_error <= tolerance + row.error_bar && measured.mean.is_finite();
+        row
     }
 }
 
@@ -71,6 +97,11 @@ pub struct Options {
     pub resolution: Option<u32>,
     /// Side of the periodic box of `drag` and `torque`, in diameters; None = 4 and 8.
     pub box_diameters: Option<f64>,
+    /// Steps of the statistical cases (`fluid-variance`, `diffusion`); None = the case
+    /// default.
+    pub steps: Option<u64>,
+    /// Seed of the statistical cases' random stress; None = 1.
+    pub seed: Option<u64>,
 }
 
 /// Case names in the order `foulsim validate` runs them.
@@ -87,6 +118,9 @@ pub const CASES: &[&str] = &[
     "wall-approach",
     "pair-approach",
     "pore-entry",
+    "fluid-variance",
+    "diffusion",
+    "thermal-flux",
 ];
 
 /// Runs one case by name.
@@ -104,6 +138,9 @@ pub fn run_case(name: &str, options: &Options) -> anyhow::Result<Vec<Row>> {
         "wall-approach" => wall_approach::run(options)?,
         "pair-approach" => pair_approach::run(options)?,
         "pore-entry" => pore_entry::run(options)?,
+        "fluid-variance" => fluid_variance::run(options)?,
+        "diffusion" => diffusion::run(options)?,
+        "thermal-flux" => thermal_flux::run(options)?,
         other => anyhow::bail!(
             "unknown validation case `{other}`; cases: {}",
             CASES.join(", ")
@@ -137,15 +174,21 @@ pub fn settle(model: &mut Model, max_steps: u64) -> (f64, bool, f64) {
 /// The table `foulsim validate` prints.
 pub fn format_table(rows: &[Row]) -> String {
     let mut s = format!(
-        "{:<15} {:<44} {:>13} {:>13} {:>10} {:>9}  {}\n",
-        "case", "quantity", "measured", "reference", "rel_error", "tolerance", "pass"
+        "{:<15} {:<44} {:>13} {:>9} {:>13} {:>10} {:>9}  {}\n",
+        "case", "quantity", "measured", "±(2σ)", "reference", "rel_error", "tolerance", "pass"
     );
     for r in rows {
+        let bar = if r.error_bar > 0.0 {
+            format!("{:.2e}", r.error_bar * r.reference.abs())
+        } else {
+            String::new()
+        };
         s.push_str(&format!(
-            "{:<15} {:<44} {:>13.6e} {:>13.6e} {:>10.3e} {:>9.2e}  {}\n",
+            "{:<15} {:<44} {:>13.6e} {:>9} {:>13.6e} {:>10.3e} {:>9.2e}  {}\n",
             r.case,
             r.quantity,
             r.measured,
+            bar,
             r.reference,
             r.rel_error,
             r.tolerance,
