@@ -173,36 +173,40 @@ impl RandomStress {
                     }
                 }
             });
-        out.v
-            .par_chunks_mut(plane)
-            .enumerate()
-            .for_each(|(i, row)| {
+        let tangential = |comp: &mut [f64], x_edges: &[f64], diagonal: &[f64], along_y: bool| {
+            comp.par_chunks_mut(plane).enumerate().for_each(|(i, row)| {
                 for j in 0..ny {
-                    let jm = wrap_prev(j, ny);
                     for k in 0..nz {
-                        let kp = wrap_next(k, nz);
-                        let dxy = xy[g.index(i + 1, j, k)] - xy[g.index(i, j, k)];
-                        let dyy = syy[g.index(i, j, k)] - syy[g.index(i, jm, k)];
-                        let dyz = yz[g.index(i, j, kp)] - yz[g.index(i, j, k)];
-                        row[j * nz + k] = s * (dxy + dyy + dyz);
+                        let here = g.index(i, j, k);
+                        // The component's own direction (backward, to the cell centre) and
+                        // the other transverse one (forward, to the y–z edge).
+                        let (own_prev, other_next) = if along_y {
+                            (
+                                g.index(i, wrap_prev(j, ny), k),
+                                g.index(i, j, wrap_next(k, nz)),
+                            )
+                        } else {
+                            (
+                                g.index(i, j, wrap_prev(k, nz)),
+                                g.index(i, wrap_next(j, ny), k),
+                            )
+                        };
+                        let dx = x_edges[g.index(i + 1, j, k)] - x_edges[here];
+                        let d_own = diagonal[here] - diagonal[own_prev];
+                        let d_other = yz[other_next] - yz[here];
+                        // Summed in y, z order.
+                        let (dy, dz) = if along_y {
+                            (d_own, d_other)
+                        } else {
+                            (d_other, d_own)
+                        };
+                        row[j * nz + k] = s * (dx + dy + dz);
                     }
                 }
             });
-        out.w
-            .par_chunks_mut(plane)
-            .enumerate()
-            .for_each(|(i, row)| {
-                for j in 0..ny {
-                    let jp = wrap_next(j, ny);
-                    for k in 0..nz {
-                        let km = wrap_prev(k, nz);
-                        let dxz = xz[g.index(i + 1, j, k)] - xz[g.index(i, j, k)];
-                        let dyz = yz[g.index(i, jp, k)] - yz[g.index(i, j, k)];
-                        let dzz = szz[g.index(i, j, k)] - szz[g.index(i, j, km)];
-                        row[j * nz + k] = s * (dxz + dyz + dzz);
-                    }
-                }
-            });
+        };
+        tangential(&mut out.v, xy, syy, true);
+        tangential(&mut out.w, xz, szz, false);
     }
 
     /// The current draw's stress at cell `n` (diagonal) and edge `n` (off-diagonal):
