@@ -133,3 +133,33 @@ fn run_with_particles_writes_their_outputs() {
     assert!(vtp.contains("NumberOfPoints=\"2\"") && vtp.contains("Name=\"radius\""));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// With thermal fluctuations the run takes J0 as a window mean once two consecutive
+/// window means agree: the demo (0.3 µs) becomes steady, at the noiseless J0 within 1 %,
+/// and its Re_p (of the interval-mean velocity) is within 10 % of the noiseless one.
+#[test]
+fn noisy_run_takes_j0_as_a_mean() {
+    let summary = |sets: &[&str], name: &str| -> serde_json::Value {
+        let dir = common::fresh_dir(name);
+        let mut args = vec!["run", "demo"];
+        for s in sets {
+            args.extend(["--set", s]);
+        }
+        common::foulsim_ok(&args, &dir);
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+    };
+    let plain = summary(&[], "run_plain");
+    let noisy = summary(&["fluid.thermal_fluctuations=true"], "run_noisy");
+    assert_eq!(noisy["steady"], true, "{noisy}");
+    assert!(noisy["steady_criterion"]
+        .as_str()
+        .unwrap()
+        .contains("window"));
+    let (j, j_plain) = (noisy["j0"].as_f64().unwrap(), plain["j0"].as_f64().unwrap());
+    assert!((j / j_plain - 1.0).abs() < 0.01, "{j} vs {j_plain}");
+    let (r, r_plain) = (
+        noisy["re_p_max"].as_f64().unwrap(),
+        plain["re_p_max"].as_f64().unwrap(),
+    );
+    assert!((r / r_plain - 1.0).abs() < 0.10, "{r} vs {r_plain}");
+}

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{bail, Context};
+use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::config::setup::Setup;
@@ -48,7 +49,8 @@ pub struct Summary {
     /// reference `foulsim validate clean-membrane` checks J0 against.
     pub j_reference_array: f64,
     pub flux_final: f64,
-    /// Largest particle Reynolds number d max|u| / ν seen.
+    /// Largest particle Reynolds number d max|u| / ν seen (with thermal fluctuations, of
+    /// the velocity averaged over each output interval).
     pub re_p_max: f64,
     pub steps: u64,
     pub wall_seconds: f64,
@@ -174,7 +176,11 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
     let output_every = ((sc.output.every / dt).round() as u64).max(1);
     let snapshot_every = ((sc.output.snapshot_every / dt).round() as u64).max(1);
     let mut snapshots: Vec<(f64, String)> = Vec::new();
-    let mut steady = SteadyDetector::default();
+    let mut steady = SteadyDetector::for_run(sc.fluid.thermal_fluctuations);
+    let mut mean_velocity = sc
+        .fluid
+        .thermal_fluctuations
+        .then(|| (crate::operators::Velocity::zeros(&grid), 0u64));
     let mut j0: Option<(f64, f64)> = None;
     let mut volume = 0.0;
     let mut re_p_max = 0.0f64;
@@ -200,8 +206,24 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
             let vmax = model.fluid.velocity.max_abs();
             let div = relative_divergence(&grid, &model.fluid.velocity, &mut scratch);
             max_div = max_div.max(div);
-            let re_p = sc.particles.diameter * vmax / nu;
-            re_p_max = re_p_max.max(re_p);
+            // Re_p of the flow: with thermal fluctuations, of its mean over the output
+            // interval (the instantaneous max|v| is a thermal peak of ~5 rms per face).
+            let re_p = match mean_velocity.as_mut() {
+                None => sc.particles.diameter * vmax / nu,
+                Some((mean, count)) => {
+                    for (m, v) in mean
+                        .components_mut()
+                        .into_iter()
+                        .zip(model.fluid.velocity.components())
+                    {
+                        m.par_iter_mut()
+                            .zip(v.par_iter())
+                            .for_each(|(m, v)| *m += v);
+                    }
+                    *count += 1;
+                    sc.particles.diameter * mean.max_abs() / (*count as f64 * nu)
+                }
+            };
             if !vmax.is_finite() || !j.is_finite() {
                 bail!(
                     "unstable at t = {:.4e} s (step {}): the velocity is not finite",
@@ -227,10 +249,20 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
                 }
             }
             if si == 0 && steady.push(model.time, j) {
-                j0 = Some((j, model.time));
+                j0 = Some((steady.value(j), model.time));
             }
             let last = n + 1 == steps;
+            if mean_velocity.is_none() {
+                re_p_max = re_p_max.max(re_p);
+            }
             if model.steps.is_multiple_of(output_every) || last {
+                if let Some((mean, count)) = mean_velocity.as_mut() {
+                    re_p_max = re_p_max.max(re_p);
+                    for m in mean.components_mut() {
+                        m.par_iter_mut().for_each(|m| *m = 0.0);
+                    }
+                    *count = 0;
+                }
                 let row = TimeseriesRow {
                     t: model.time,
                     stage: stage.name.clone(),
@@ -331,11 +363,7 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
 }
 
 fn criterion(s: &SteadyDetector) -> String {
-    format!(
-        "|J(t) − J(t − {:.0} ns)| ≤ {:.0e} |J(t)|",
-        s.window * 1e9,
-        s.tolerance
-    )
+    s.describe()
 }
 
 /// The output directory of a run: `--out`, else the scenario's.
