@@ -8,7 +8,8 @@
 //!    `F_l = (ρ/Δt) Σ_events ∫ w_l (v − v_p) dV` (paper Eqs. 5, 14, 15; the last event is
 //!    v* itself), plus what the (1 − φ) weighting of the explicit terms kept from the
 //!    interior (`ρ ∫ w_l (−∇·(vv) − ∇p*/ρ) dV`: the advected momentum and the force of
-//!    p*; and `ρ Σ_sub-steps (τ/Δt) ∫ w_l ∇·S/ρ dV`, the random stress's traction), plus the imposed gradient's force on the particle's volume, −D V_p;
+//!    p*; and `ρ Σ_sub-steps (τ/Δt) ∫ w_l ∇·S/ρ dV`, the random stress's traction), plus
+//!    the imposed gradient's force on the particle's volume, −D V_p;
 //! 4. the particles advance over Δt with F_l, T_l held, every particle force sub-cycled
 //!    ([`ParticleSystem::advance`]);
 //! 5. corrector ([`FluidSolver::correct`]) with v_p^{n+1} (new V, Ω on the same profiles):

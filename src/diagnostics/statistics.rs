@@ -10,21 +10,6 @@ pub struct Estimate {
     pub error: f64,
 }
 
-impl Estimate {
-    /// The error over |mean|.
-    pub fn relative_error(&self) -> f64 {
-        self.error / self.mean.abs()
-    }
-
-    /// This estimate times a constant.
-    pub fn scaled(&self, by: f64) -> Estimate {
-        Estimate {
-            mean: self.mean * by,
-            error: self.error * by.abs(),
-        }
-    }
-}
-
 /// Mean and standard error of independent values.
 pub fn mean_and_error(values: &[f64]) -> Estimate {
     let n = values.len() as f64;

@@ -88,8 +88,8 @@ pub struct FluidSolver {
     gradient: Velocity,
     cell_scratch: Vec<f64>,
     pressure_corrector: Vec<f64>,
-    /// The random stress (None: no thermal fluctuations) and its (1 − φ)-weighted
-    /// acceleration of the current sub-step.
+    /// The random stress (None: no thermal fluctuations) and its acceleration ∇·S/ρ of the
+    /// current sub-step (unweighted: the Crank–Nicolson pass applies 1 − φ).
     random_stress: Option<random_stress::RandomStress>,
     noise: Velocity,
 }
@@ -163,18 +163,14 @@ impl FluidSolver {
             self.advection
                 .compute(&g, &self.velocity, &mut self.explicit);
         } else {
-            for c in self.explicit.components_mut() {
-                c.par_iter_mut().for_each(|x| *x = 0.0);
-            }
+            self.explicit.set_zero();
         }
         let incremental = self.params.pressure_scheme == PressureScheme::Incremental;
         if incremental {
             // p* = p^n, its gradient acting on the fluid only, like the body force; the
             // corrector's p' is then only the increment, which vanishes in steady flow.
             self.pressure_predictor.copy_from_slice(&self.pressure);
-            for c in self.gradient.components_mut() {
-                c.par_iter_mut().for_each(|x| *x = 0.0);
-            }
+            self.gradient.set_zero();
             add_gradient(&g, &self.pressure_predictor, -1.0 / rho, &mut self.gradient);
         }
         if let Some(exchange) = exchange.as_mut() {
@@ -250,11 +246,6 @@ impl FluidSolver {
             exchange.noise(&self.noise, tau);
         }
         true
-    }
-
-    /// Draws of the random stress made so far (its streams' counter).
-    pub fn noise_draws(&self) -> u64 {
-        self.random_stress.as_ref().map_or(0, |s| s.draws)
     }
 
     /// Step 4: the corrector with the bodies' new rigid velocity in `forcing`.

@@ -23,7 +23,7 @@
 //!   Laplacian with its boundary rows (times the faces' volume weights), the condition of
 //!   the fluctuation–dissipation balance.
 //!
-//! Random numbers: one PCG stream per (seed, step, sub-step, x-plane), keyed by a
+//! Random numbers: one PCG stream per (seed, draw, x-plane), keyed by a
 //! SplitMix64 hash, so a run is the same bit for bit whatever the thread count.
 
 use rand::{Rng, SeedableRng};
@@ -43,7 +43,7 @@ fn splitmix(mut z: u64) -> u64 {
 }
 
 /// The random stream of one x-plane of one draw.
-pub fn plane_stream(seed: u64, draw: u64, plane: usize) -> Pcg64Mcg {
+fn plane_stream(seed: u64, draw: u64, plane: usize) -> Pcg64Mcg {
     let key = splitmix(splitmix(splitmix(seed) ^ draw) ^ plane as u64);
     Pcg64Mcg::seed_from_u64(key)
 }
@@ -54,7 +54,7 @@ pub struct RandomStress {
     /// kT μ, J Pa s.
     kt_mu: f64,
     /// Draws made so far (one per viscous sub-step): the stream's counter.
-    pub draws: u64,
+    draws: u64,
     /// S_xx, S_yy, S_zz at cell centres, Pa.
     diagonal: [Vec<f64>; 3],
     /// S_xy and S_xz on the x-plane edges, nx + 1 planes (on a periodic grid the last is

@@ -37,6 +37,22 @@ impl Velocity {
         [&self.u, &self.v, &self.w]
     }
 
+    /// Sets every component to zero.
+    pub fn set_zero(&mut self) {
+        for c in self.components_mut() {
+            c.par_iter_mut().for_each(|x| *x = 0.0);
+        }
+    }
+
+    /// `self += scale · other`, component by component.
+    pub fn add_scaled(&mut self, scale: f64, other: &Velocity) {
+        for (a, b) in self.components_mut().into_iter().zip(other.components()) {
+            a.par_iter_mut()
+                .zip(b.par_iter())
+                .for_each(|(a, b)| *a += scale * b);
+        }
+    }
+
     /// Largest component magnitude, m/s.
     pub fn max_abs(&self) -> f64 {
         self.components()

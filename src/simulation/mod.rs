@@ -8,7 +8,6 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{bail, Context};
-use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::config::setup::Setup;
@@ -208,22 +207,13 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
             max_div = max_div.max(div);
             // Re_p of the flow: with thermal fluctuations, of its mean over the output
             // interval (the instantaneous max|v| is a thermal peak of ~5 rms per face).
-            let re_p = match mean_velocity.as_mut() {
-                None => sc.particles.diameter * vmax / nu,
+            match mean_velocity.as_mut() {
+                None => re_p_max = re_p_max.max(sc.particles.diameter * vmax / nu),
                 Some((mean, count)) => {
-                    for (m, v) in mean
-                        .components_mut()
-                        .into_iter()
-                        .zip(model.fluid.velocity.components())
-                    {
-                        m.par_iter_mut()
-                            .zip(v.par_iter())
-                            .for_each(|(m, v)| *m += v);
-                    }
+                    mean.add_scaled(1.0, &model.fluid.velocity);
                     *count += 1;
-                    sc.particles.diameter * mean.max_abs() / (*count as f64 * nu)
                 }
-            };
+            }
             if !vmax.is_finite() || !j.is_finite() {
                 bail!(
                     "unstable at t = {:.4e} s (step {}): the velocity is not finite",
@@ -252,17 +242,17 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
                 j0 = Some((steady.value(j), model.time));
             }
             let last = n + 1 == steps;
-            if mean_velocity.is_none() {
-                re_p_max = re_p_max.max(re_p);
-            }
             if model.steps.is_multiple_of(output_every) || last {
-                if let Some((mean, count)) = mean_velocity.as_mut() {
-                    re_p_max = re_p_max.max(re_p);
-                    for m in mean.components_mut() {
-                        m.par_iter_mut().for_each(|m| *m = 0.0);
+                let re_p = match mean_velocity.as_mut() {
+                    None => sc.particles.diameter * vmax / nu,
+                    Some((mean, count)) => {
+                        let re_p = sc.particles.diameter * mean.max_abs() / (*count as f64 * nu);
+                        re_p_max = re_p_max.max(re_p);
+                        mean.set_zero();
+                        *count = 0;
+                        re_p
                     }
-                    *count = 0;
-                }
+                };
                 let row = TimeseriesRow {
                     t: model.time,
                     stage: stage.name.clone(),
@@ -313,7 +303,7 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
             eprintln!(
                 "warning: the flux of stage `{}` did not become steady (criterion: {}); j0 is its last value",
                 stage.name,
-                criterion(&steady)
+                steady.describe()
             );
         }
     }
@@ -328,7 +318,7 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
         j0: j0_value,
         j0_time,
         steady: is_steady,
-        steady_criterion: criterion(&steady),
+        steady_criterion: steady.describe(),
         membrane_resistance: tmp0 / (mu * j0_value),
         j_reference_dagan: model.setup.scales.flux_estimate,
         j_reference_array: model.setup.scales.flux_array_estimate,
@@ -360,10 +350,6 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
     f.write_all(serde_json::to_string_pretty(&summary)?.as_bytes())?;
     f.write_all(b"\n")?;
     Ok(summary)
-}
-
-fn criterion(s: &SteadyDetector) -> String {
-    s.describe()
 }
 
 /// The output directory of a run: `--out`, else the scenario's.

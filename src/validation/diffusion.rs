@@ -22,7 +22,7 @@ use crate::constants::BOLTZMANN;
 use crate::diagnostics::statistics::{block_average, mean_and_error, Estimate};
 use crate::particles::Motion;
 use crate::references::{stokes_einstein, PeriodicSuspension};
-use crate::vec3::V3;
+use crate::vec3::{dot, V3};
 
 const CASE: &str = "diffusion";
 /// Blocks for the error bars.
@@ -115,7 +115,7 @@ pub fn measure(
         b.step(0.0);
         let p = b.sphere();
         let v = p.velocity;
-        variance.push((v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) / 3.0);
+        variance.push(dot(v, v) / 3.0);
         // The step's displacement by minimum image: the box wraps the position.
         for c in 0..3 {
             let mut d = p.position[c] - last[c];

@@ -45,24 +45,17 @@ pub fn clean_flux(
         model.step(1.0);
     }
     let mut flux = Vec::with_capacity(steps as usize);
-    let mut mean = model.fluid.velocity.clone();
-    for c in mean.components_mut() {
-        c.iter_mut().for_each(|x| *x = 0.0);
-    }
+    // Σ v over the steps; Re_p of the mean is d max|Σ v| / (steps ν).
+    let mut sum = crate::operators::Velocity::zeros(&model.fluid.grid);
     for _ in 0..steps {
         model.step(1.0);
         flux.push(model.flux().0);
-        for (m, v) in mean
-            .components_mut()
-            .into_iter()
-            .zip(model.fluid.velocity.components())
-        {
-            m.iter_mut()
-                .zip(v)
-                .for_each(|(m, v)| *m += v / steps as f64);
-        }
+        sum.add_scaled(1.0, &model.fluid.velocity);
     }
-    Ok((block_average(&flux, BLOCKS), d * mean.max_abs() / nu))
+    Ok((
+        block_average(&flux, BLOCKS),
+        d * sum.max_abs() / (steps as f64 * nu),
+    ))
 }
 
 pub fn run(options: &Options) -> anyhow::Result<Vec<Row>> {
