@@ -42,6 +42,7 @@ pub mod operators;
 pub mod output;
 pub mod particles;
 pub mod references;
+pub mod report;
 pub mod simulation;
 pub mod solver;
 pub mod validation;

@@ -34,6 +34,17 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
     },
+    /// Continue a stopped run (Ctrl-C, kill, crash) from its last checkpoint; the
+    /// outputs written after it are cut and written again.
+    Resume {
+        /// The run's output directory.
+        dir: PathBuf,
+    },
+    /// Redraw the plots and rewrite summary.json of a run from its files.
+    Report {
+        /// The run's output directory.
+        dir: PathBuf,
+    },
     /// List the built-in scenarios.
     Scenarios,
     /// Run the physics checks and print measured against reference (exit 1 on a failure).
@@ -136,6 +147,10 @@ fn main() -> ExitCode {
     match execute(command) {
         Ok(code) => code,
         Err(e) => {
+            if let Some(stop) = e.downcast_ref::<foulsim::simulation::Interrupted>() {
+                eprintln!("{stop}");
+                return ExitCode::from(130);
+            }
             if let Some(config) = e.downcast_ref::<ConfigError>() {
                 eprintln!("error: {config}");
                 ExitCode::from(2)
@@ -156,31 +171,20 @@ fn execute(command: Command) -> anyhow::Result<ExitCode> {
         } => {
             let setup = Setup::new(load_scenario(&scenario, &sets)?);
             let dir = foulsim::simulation::output_dir(&setup, out);
+            foulsim::simulation::install_interrupt_handler()?;
             let summary = foulsim::simulation::run(setup, &dir)?;
-            // With particles the end flux is not the clean membrane's J0.
-            let label = if summary.particles > 0 {
-                format!(
-                    "flux at the end with {} particles ({} passed, {} washed away)",
-                    summary.particles, summary.passed, summary.washed_away
-                )
-            } else {
-                "clean flux J0".to_string()
-            };
-            println!(
-                "{label} = {:.5} m/s{} (clean membrane, Dagan–Weinbaum–Pfeffer with pore interaction: {:.5} m/s, isolated pores: {:.5} m/s); membrane resistance {:.4e} 1/m",
-                summary.j0,
-                if summary.steady { "" } else { " (not steady)" },
-                summary.j_reference_array,
-                summary.j_reference_dagan,
-                summary.membrane_resistance
-            );
-            println!(
-                "{} steps in {:.1} s ({:.1} ms/step); outputs in {}",
-                summary.steps,
-                summary.wall_seconds,
-                summary.ms_per_step,
-                dir.display()
-            );
+            print_summary(&summary, &dir);
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Resume { dir } => {
+            foulsim::simulation::install_interrupt_handler()?;
+            let summary = foulsim::simulation::resume(&dir)?;
+            print_summary(&summary, &dir);
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Report { dir } => {
+            let summary = foulsim::report::report(&dir)?;
+            print_summary(&summary, &dir);
             Ok(ExitCode::SUCCESS)
         }
         Command::Scenarios => {
@@ -308,5 +312,47 @@ fn execute(command: Command) -> anyhow::Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
+    }
+}
+
+/// The closing lines of a run: J0, the stages' modes, the counts, where the outputs are.
+fn print_summary(summary: &foulsim::simulation::Summary, dir: &std::path::Path) {
+    println!(
+        "clean flux J0 = {:.5} m/s{} (Dagan–Weinbaum–Pfeffer with pore interaction: {:.5} m/s, isolated pores: {:.5} m/s); membrane resistance {:.4e} 1/m",
+        summary.j0,
+        if summary.steady { "" } else { " (not steady)" },
+        summary.j_reference_array,
+        summary.j_reference_dagan,
+        summary.membrane_resistance
+    );
+    println!(
+        "{} steps in {:.1} s ({:.1} ms/step); outputs in {}",
+        summary.steps,
+        summary.wall_seconds,
+        summary.ms_per_step,
+        dir.display()
+    );
+    if summary.particles > 0 || summary.born > 0 {
+        println!(
+            "particles: {} at the start, {} born; at the end {} in the feed, {} in the feed-side deposit, {} in the pores, {} on the permeate side; {} passed, {} washed away; rejection {:.3}; final flux {:.5} m/s",
+            summary.particles, summary.born, summary.in_feed, summary.feed_side_deposit,
+            summary.in_pores, summary.on_permeate_side, summary.passed, summary.washed_away,
+            summary.rejection, summary.flux_final
+        );
+    }
+    for st in &summary.stages {
+        println!(
+            "stage {:<14} J {:.4} → {:.4} m/s (max {:.4}), Rt at the end {:.4e} 1/m, mode: {}{}",
+            st.name,
+            st.j_start,
+            st.j_end,
+            st.j_max,
+            st.rt_end,
+            st.mode,
+            st.inflection_time.map_or(String::new(), |t| format!(
+                " (inflection at {:.2} µs)",
+                t * 1e6
+            ))
+        );
     }
 }

@@ -48,10 +48,13 @@ impl Model {
         }
     }
 
-    /// The scenario's membrane with `particles` in it (none: the clean model).
+    /// The scenario's membrane with `particles` in it; without any, and without a feed
+    /// (a stage with `feed = true` at a positive concentration), the clean model.
     pub fn with_particles(setup: Setup, particles: Vec<Particle>) -> Self {
         let mut model = Model::new(setup);
-        if !particles.is_empty() {
+        let s = &model.setup.scenario;
+        let fed = s.particles.concentration > 0.0 && s.stage.iter().any(|st| st.feed);
+        if !particles.is_empty() || (fed && !model.fluid.grid.periodic_x) {
             let system = ParticleSystem::from_scenario(&model.setup.scenario, particles);
             let xi = model.setup.interface_width();
             model.coupling = Some(Coupling::new(&model.fluid.grid, system, &model.forcing, xi));

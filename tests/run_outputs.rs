@@ -7,7 +7,17 @@ mod common;
 #[test]
 fn run_writes_scenario_timeseries_summary_and_vtk() {
     let dir = common::fresh_dir("run");
-    let out = common::foulsim_ok(&["run", "demo", "--set", "stage.0.duration=4e-8"], &dir);
+    let out = common::foulsim_ok(
+        &[
+            "run",
+            "clean-dm3",
+            "--set",
+            "numerics.cells_per_diameter=4",
+            "--set",
+            "stage.0.duration=4e-8",
+        ],
+        &dir,
+    );
     let stdout = String::from_utf8_lossy(&out.stdout);
     for derived in ["cells", "Re_p", "viscous CFL", "Debye length", "porosity"] {
         assert!(stdout.contains(derived), "missing `{derived}` in {stdout}");
@@ -110,7 +120,9 @@ fn run_with_particles_writes_their_outputs() {
     common::foulsim_ok(
         &[
             "run",
-            "demo",
+            "clean-dm3",
+            "--set",
+            "numerics.cells_per_diameter=4",
             "--set",
             "stage.0.duration=2e-8",
             "--set",
@@ -135,13 +147,20 @@ fn run_with_particles_writes_their_outputs() {
 }
 
 /// With thermal fluctuations the run takes J0 as a window mean once two consecutive
-/// window means agree: the demo (0.3 µs) becomes steady, at the noiseless J0 within 1 %,
+/// window means agree: the clean dm = 3d membrane at d/4 (0.3 µs) becomes steady, at the noiseless J0 within 1 %,
 /// and its Re_p (of the interval-mean velocity) is within 10 % of the noiseless one.
 #[test]
 fn noisy_run_takes_j0_as_a_mean() {
     let summary = |sets: &[&str], name: &str| -> serde_json::Value {
         let dir = common::fresh_dir(name);
-        let mut args = vec!["run", "demo"];
+        let mut args = vec![
+            "run",
+            "clean-dm3",
+            "--set",
+            "numerics.cells_per_diameter=4",
+            "--set",
+            "stage.0.duration=0.3e-6",
+        ];
         for s in sets {
             args.extend(["--set", s]);
         }

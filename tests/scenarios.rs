@@ -9,7 +9,15 @@ use foulsim::operators::relative_divergence;
 #[test]
 fn builtins_step_and_stay_divergence_free() {
     for (name, _, _) in BUILTINS {
-        let s = load_scenario(name, &["numerics.cells_per_diameter=4".into()]).unwrap();
+        // Without the noise: the pores' fluxes are then equal by symmetry.
+        let s = load_scenario(
+            name,
+            &[
+                "numerics.cells_per_diameter=4".into(),
+                "fluid.thermal_fluctuations=false".into(),
+            ],
+        )
+        .unwrap();
         let mut model = Model::new(Setup::new(s));
         let mut scratch = model.fluid.grid.zeros(Location::Center);
         for _ in 0..5 {
@@ -29,7 +37,7 @@ fn builtins_step_and_stay_divergence_free() {
 
 #[test]
 fn flow_is_the_same_through_every_plane() {
-    let s = load_scenario("demo", &[]).unwrap();
+    let s = load_scenario("clean-dm3", &["numerics.cells_per_diameter=4".into()]).unwrap();
     let mut model = Model::new(Setup::new(s));
     for _ in 0..20 {
         model.step(1.0);
@@ -47,7 +55,7 @@ fn reversed_drive_reverses_the_flow() {
     // Re (0.3) the flux under −1× pressure is the negative of the flux under +1× to within
     // the advective nonlinearity (well under 1 %).
     let flux_at = |factor: f64| {
-        let s = load_scenario("demo", &[]).unwrap();
+        let s = load_scenario("clean-dm3", &["numerics.cells_per_diameter=4".into()]).unwrap();
         let mut model = Model::new(Setup::new(s));
         for _ in 0..100 {
             model.step(factor);

@@ -5,7 +5,7 @@
 pub const BUILTINS: &[(&str, &str, &str)] = &[
     (
         "demo",
-        "default: clean dm = 3d membrane at d/4, 0.3 µs (about a minute)",
+        "default: the paper's dm = 3d filtration made small (d/4, one pore, 5 µs; minutes)",
         include_str!("../../scenarios/demo.toml"),
     ),
     (
@@ -22,6 +22,26 @@ pub const BUILTINS: &[(&str, &str, &str)] = &[
         "clean-dm3.6",
         "clean membrane, pores 3.6d (360 nm), paper grid d/9, 1 µs",
         include_str!("../../scenarios/clean-dm3.6.toml"),
+    ),
+    (
+        "paper-dm2.5",
+        "the paper's filtration, pores 2.5d, 5 % feed, d/9, 15 µs (hours)",
+        include_str!("../../scenarios/paper-dm2.5.toml"),
+    ),
+    (
+        "paper-dm3",
+        "the paper's filtration, pores 3d, 5 % feed, d/9, 15 µs (hours)",
+        include_str!("../../scenarios/paper-dm3.toml"),
+    ),
+    (
+        "paper-dm3.6",
+        "the paper's filtration, pores 3.6d, 5 % feed, d/9, 15 µs (hours)",
+        include_str!("../../scenarios/paper-dm3.6.toml"),
+    ),
+    (
+        "paper-backwash",
+        "the paper's backwash sequence on 3d pores: 30 µs, 1 µs at −8×, 30 µs (many hours)",
+        include_str!("../../scenarios/paper-backwash.toml"),
     ),
 ];
 

@@ -362,6 +362,10 @@ pub struct Output {
     pub snapshot_every: f64,
     /// Times of the particle-existence profiles, s.
     pub existence_times: Vec<f64>,
+    /// Each profile is the mean over the window of this length ending at its time, s.
+    pub existence_window: f64,
+    /// Interval of checkpoints (simulated time), s: a killed run loses at most this much.
+    pub checkpoint_every: f64,
 }
 
 impl Default for Output {
@@ -371,6 +375,8 @@ impl Default for Output {
             every: 0.1e-6,
             snapshot_every: 1e-6,
             existence_times: vec![1e-6, 2e-6, 5e-6, 10e-6, 15e-6],
+            existence_window: 0.1e-6,
+            checkpoint_every: 1e-6,
         }
     }
 }

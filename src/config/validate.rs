@@ -277,6 +277,8 @@ impl Scenario {
         let o = &self.output;
         positive("output.every", o.every, "s")?;
         positive("output.snapshot_every", o.snapshot_every, "s")?;
+        positive("output.existence_window", o.existence_window, "s")?;
+        positive("output.checkpoint_every", o.checkpoint_every, "s")?;
         for (i, &t) in o.existence_times.iter().enumerate() {
             if !(t.is_finite() && t >= 0.0) {
                 return Err(bad(

@@ -22,6 +22,7 @@
 //! Δ(ρ ∫ v dV) + Σ M ΔV = ρ Σ ∫ w (ΔV + ΔΩ × (r − X)) dV + the drive and the membrane's
 //! reaction (test `coupled_step_conserves_momentum`).
 
+pub mod feed;
 pub mod placement;
 pub mod profile;
 

@@ -1,7 +1,10 @@
 //! Diagnostics of a run (DESIGN.md §5): permeate flux, total and per pore, resistance,
 //! steadiness, and the health checks that stop an unstable run.
 
+pub mod existence;
 pub mod flux;
+pub mod fouling;
+pub mod regions;
 pub mod statistics;
 pub mod steady;
 

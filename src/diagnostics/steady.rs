@@ -13,6 +13,7 @@ use std::collections::VecDeque;
 
 use crate::diagnostics::statistics::{block_means, mean_and_error};
 
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct SteadyDetector {
     pub window: f64,
     pub tolerance: f64,

@@ -94,7 +94,44 @@ pub struct FluidSolver {
     noise: Velocity,
 }
 
+/// What a checkpoint keeps of a fluid solver: everything a step reads that the scenario
+/// does not give (the solvers and scratch arrays are rebuilt).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct FluidState {
+    pub velocity: Velocity,
+    pub pressure: Vec<f64>,
+    pub pressure_predictor: Vec<f64>,
+    /// Random-stress draws made (0 without thermal fluctuations).
+    pub noise_draws: u64,
+}
+
 impl FluidSolver {
+    /// The state a checkpoint keeps.
+    pub fn state(&self) -> FluidState {
+        FluidState {
+            velocity: self.velocity.clone(),
+            pressure: self.pressure.clone(),
+            pressure_predictor: self.pressure_predictor.clone(),
+            noise_draws: self.random_stress.as_ref().map_or(0, |r| r.draws()),
+        }
+    }
+
+    /// Restores a checkpoint's state onto a solver built from the same scenario.
+    pub fn restore(&mut self, state: FluidState) {
+        assert_eq!(
+            state.velocity.u.len(),
+            self.velocity.u.len(),
+            "checkpoint grid"
+        );
+        assert_eq!(state.pressure.len(), self.pressure.len(), "checkpoint grid");
+        self.velocity = state.velocity;
+        self.pressure = state.pressure;
+        self.pressure_predictor = state.pressure_predictor;
+        if let Some(r) = self.random_stress.as_mut() {
+            r.set_draws(state.noise_draws);
+        }
+    }
+
     pub fn new(grid: Grid, params: FluidParams) -> Self {
         let (nx, ny, nz, h) = (grid.nx, grid.ny, grid.nz, grid.h);
         let alpha = 0.5 * params.kinematic_viscosity * params.dt / f64::from(params.substeps);

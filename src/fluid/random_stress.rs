@@ -35,7 +35,7 @@ use crate::grid::{wrap_next, wrap_prev, Grid};
 use crate::operators::Velocity;
 
 /// SplitMix64's finaliser (Steele, Lea & Flood 2014): a bijective 64-bit mix.
-fn splitmix(mut z: u64) -> u64 {
+pub(crate) fn splitmix(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
@@ -66,6 +66,16 @@ pub struct RandomStress {
 }
 
 impl RandomStress {
+    /// Draws made so far: with the seed, all a checkpoint needs of the noise.
+    pub fn draws(&self) -> u64 {
+        self.draws
+    }
+
+    /// Continues the streams after `draws` draws (resume from a checkpoint).
+    pub fn set_draws(&mut self, draws: u64) {
+        self.draws = draws;
+    }
+
     /// `kt` = k_B T (J), `viscosity` μ (Pa s).
     pub fn new(g: &Grid, kt: f64, viscosity: f64, seed: u64) -> Self {
         let cells = g.cells();

@@ -11,7 +11,7 @@ use crate::grid::{wrap_next, wrap_prev, Grid};
 
 /// A velocity field on the staggered grid: u on x-faces (nx+1 planes), v on y-faces, w on
 /// z-faces (nx planes each), m/s.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Velocity {
     pub u: Vec<f64>,
     pub v: Vec<f64>,

@@ -5,4 +5,5 @@
 pub mod fields;
 pub mod particles;
 pub mod plot;
+pub mod timeseries;
 pub mod vtk;

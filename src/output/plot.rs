@@ -17,6 +17,19 @@ fn register_font() {
     });
 }
 
+/// A tick label: plain for moderate magnitudes, scientific otherwise (1/m resistances).
+fn tick(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 || (1e-3..1e4).contains(&a) {
+        format!("{v:.4}")
+            .trim_end_matches('0')
+            .trim_end_matches('.')
+            .to_string()
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
 /// One curve of a plot.
 pub struct Series<'a> {
     pub label: &'a str,
@@ -62,6 +75,7 @@ pub fn line_plot(
                 .configure_mesh()
                 .x_desc(x_label)
                 .y_desc(y_label)
+                .y_label_formatter(&|v: &f64| tick(*v))
                 .label_style(("sans-serif", 15))
                 .draw()?;
             for s in series {
@@ -87,6 +101,73 @@ pub fn line_plot(
     } else {
         draw!(builder.build_cartesian_2d(x0..x1, y0..y1)?);
     }
+    root.present()?;
+    Ok(())
+}
+
+/// A side view of the particles (projected along z onto the x–y plane) around the
+/// membrane: the slab in grey with the pores' y-bands open, each particle a disk of its
+/// radius. `particles`: (x, y, radius), m; `pore_bands`: (y0, y1) of the pore openings.
+#[allow(clippy::too_many_arguments)]
+pub fn particle_picture(
+    path: &Path,
+    title: &str,
+    length: [f64; 2],
+    slab: (f64, f64),
+    pore_bands: &[(f64, f64)],
+    particles: &[(f64, f64, f64)],
+) -> anyhow::Result<()> {
+    register_font();
+    let [lx, ly] = length;
+    let width = 1200u32;
+    let plot_w = width - 90;
+    let plot_h = ((f64::from(plot_w) * ly / lx).round() as u32).max(100);
+    let root = BitMapBackend::new(path, (width, plot_h + 110)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(15)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..lx * 1e6, 0.0..ly * 1e6)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x (µm), flow →")
+        .y_desc("y (µm)")
+        .label_style(("sans-serif", 14))
+        .draw()?;
+    let grey = RGBColor(150, 150, 150);
+    let mut edges = vec![0.0];
+    for &(a, b) in pore_bands {
+        edges.push(a.max(0.0));
+        edges.push(b.min(ly));
+    }
+    edges.push(ly);
+    for pair in edges.chunks(2) {
+        if pair[1] > pair[0] {
+            chart.draw_series(std::iter::once(Rectangle::new(
+                [(slab.0 * 1e6, pair[0] * 1e6), (slab.1 * 1e6, pair[1] * 1e6)],
+                grey.filled(),
+            )))?;
+        }
+    }
+    let px_per_m = f64::from(plot_w) / lx;
+    let fill = RGBColor(30, 90, 200).mix(0.6);
+    chart.draw_series(particles.iter().map(|&(x, y, r)| {
+        Circle::new(
+            (x * 1e6, y * 1e6),
+            (r * px_per_m).round().max(1.0) as i32,
+            fill.filled(),
+        )
+    }))?;
+    chart.draw_series(particles.iter().map(|&(x, y, r)| {
+        Circle::new(
+            (x * 1e6, y * 1e6),
+            (r * px_per_m).round().max(1.0) as i32,
+            BLACK.stroke_width(1),
+        )
+    }))?;
     root.present()?;
     Ok(())
 }

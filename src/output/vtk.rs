@@ -90,6 +90,21 @@ pub fn write_collection(path: &Path, entries: &[(f64, String)]) -> std::io::Resu
     std::fs::write(path, s)
 }
 
+/// Writes a `.pvd` collection of (time, part, relative file name): ParaView opens the
+/// parts as one multiblock time series (here fields, particles and the membrane).
+pub fn write_parts(path: &Path, entries: &[(f64, usize, String)]) -> std::io::Result<()> {
+    let mut s = String::from(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n",
+    );
+    for (t, part, file) in entries {
+        s.push_str(&format!(
+            "    <DataSet timestep=\"{t:e}\" part=\"{part}\" file=\"{file}\"/>\n"
+        ));
+    }
+    s.push_str("  </Collection>\n</VTKFile>\n");
+    std::fs::write(path, s)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

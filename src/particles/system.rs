@@ -36,7 +36,7 @@ pub fn sphere_volume(radius: f64) -> f64 {
 
 /// How a particle moves. Runs use `Free`; the validation cases hold one to measure the
 /// fluid's force on it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum Motion {
     /// Newton's laws under every force.
     #[default]
@@ -50,7 +50,7 @@ pub enum Motion {
 }
 
 /// A rigid sphere.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Particle {
     pub id: u64,
     pub radius: f64,
@@ -294,7 +294,7 @@ impl Interactions {
 }
 
 /// What the last force evaluation saw.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ContactStats {
     /// Largest overlap over the smaller radius, particle pairs and the membrane.
     pub max_overlap: f64,
@@ -313,6 +313,22 @@ pub struct SubstepLimits {
     pub lubrication_time: f64,
     /// The sub-step chosen from both with the safety factors.
     pub substep: f64,
+}
+
+/// What a checkpoint keeps of a particle system: the particles and every history a
+/// sub-step reads (tangential springs, the Verlet list and the positions it was built at,
+/// whether the last forces are current), so that a resumed run repeats the original bit
+/// for bit. Interactions and geometry come from the scenario.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct ParticleState {
+    pub particles: Vec<Particle>,
+    /// Springs sorted by key (a map's order is not reproducible).
+    springs: Vec<((u64, u64), V3)>,
+    candidates: Vec<(usize, usize)>,
+    built_at: Vec<V3>,
+    forces_current: bool,
+    stats: ContactStats,
+    peak_overlap: f64,
 }
 
 /// The particles, their interactions, the contact history and the integrator.
@@ -679,6 +695,39 @@ impl ParticleSystem {
             self.forces_current = false;
         }
         gone
+    }
+
+    /// Adds a particle (the feed); the Verlet list is rebuilt at the next force evaluation.
+    pub fn add(&mut self, particle: Particle) {
+        self.particles.push(particle);
+        self.built_at.clear();
+        self.forces_current = false;
+    }
+
+    /// The state a checkpoint keeps.
+    pub fn state(&self) -> ParticleState {
+        let mut springs: Vec<_> = self.springs.iter().map(|(k, v)| (*k, *v)).collect();
+        springs.sort_by_key(|(k, _)| *k);
+        ParticleState {
+            particles: self.particles.clone(),
+            springs,
+            candidates: self.candidates.clone(),
+            built_at: self.built_at.clone(),
+            forces_current: self.forces_current,
+            stats: self.stats,
+            peak_overlap: self.peak_overlap,
+        }
+    }
+
+    /// Restores a checkpoint's state onto a system built from the same scenario.
+    pub fn restore(&mut self, state: ParticleState) {
+        self.particles = state.particles;
+        self.springs = state.springs.into_iter().collect();
+        self.candidates = state.candidates;
+        self.built_at = state.built_at;
+        self.forces_current = state.forces_current;
+        self.stats = state.stats;
+        self.peak_overlap = state.peak_overlap;
     }
 
     /// Total kinetic energy, J.

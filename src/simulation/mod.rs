@@ -1,127 +1,291 @@
-//! A simulation: the model with the clock, the stages of the protocol, the diagnostics and
-//! the output writers on their schedules, progress, and the health checks.
+//! A simulation: the model with the clock, the stages of the protocol, the feed, the
+//! diagnostics and the output writers on their schedules, progress, checkpoints and
+//! resume, and the health checks.
+//!
+//! Order within a step: the coupled fluid–particle step; the feed's births (stages with
+//! `feed = true`); the flux and the health checks; the diagnostics' accumulators; output
+//! rows, snapshots and checkpoints when due. A checkpoint is taken after all of that, so a
+//! resumed run continues with the next step exactly as the original would have.
 
+pub mod checkpoint;
 pub mod progress;
 
-use std::io::Write;
+use std::fs::OpenOptions;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use anyhow::{bail, Context};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::config::setup::Setup;
+use crate::config::{parse_scenario, Scenario};
+use crate::coupling::feed::Feed;
+use crate::diagnostics::existence::{existence_profile, ExistenceRecorder};
+use crate::diagnostics::regions::region_counts;
 use crate::diagnostics::SteadyDetector;
+use crate::grid::{Grid, Location};
 use crate::model::Model;
-use crate::operators::relative_divergence;
-use crate::output::{fields::write_fields, vtk::write_collection};
+use crate::operators::{relative_divergence, Velocity};
+use crate::output::timeseries::{self, Row};
+use crate::output::{fields, particles as particle_out, vtk};
+use checkpoint::Checkpoint;
 use progress::Progress;
 
-/// Per-stage figures of `summary.json`.
-#[derive(Debug, Clone, Serialize)]
-pub struct StageSummary {
-    pub name: String,
-    /// Flux at the stage's first step and its last, m/s.
-    pub j_start: f64,
-    pub j_end: f64,
-    /// Total resistance ΔP/(μ J) at the end, 1/m.
-    pub rt_end: f64,
-}
-
-/// `summary.json`.
-#[derive(Debug, Clone, Serialize)]
-pub struct Summary {
-    pub scenario: String,
-    /// Clean steady flux J0, m/s: J at the last moment of the first stage at which the flux
-    /// was steady by the stated criterion (or its last flux if never; then `steady` is false).
-    pub j0: f64,
-    /// Simulated time at which J0 was taken, s.
-    pub j0_time: f64,
-    pub steady: bool,
-    /// The criterion for `steady`.
-    pub steady_criterion: String,
-    /// ΔP / (μ J0), 1/m.
-    pub membrane_resistance: f64,
-    /// Dagan–Weinbaum–Pfeffer estimate for isolated pores, m/s.
-    pub j_reference_dagan: f64,
-    /// The same with the first-order pore–pore interaction of the array, m/s: the
-    /// reference `foulsim validate clean-membrane` checks J0 against.
-    pub j_reference_array: f64,
-    pub flux_final: f64,
-    /// Largest particle Reynolds number d max|u| / ν seen (with thermal fluctuations, of
-    /// the velocity averaged over each output interval).
-    pub re_p_max: f64,
-    pub steps: u64,
-    pub wall_seconds: f64,
-    pub ms_per_step: f64,
-    pub cells: usize,
-    pub grid: [usize; 3],
-    pub cell_size: f64,
-    pub dt: f64,
-    pub viscous_substeps: u32,
-    /// Open area fraction of the membrane's mid-plane as built (mean of 1 − φ).
-    pub porosity: f64,
-    pub porosity_nominal: f64,
-    /// Particles at the start (0: a clean run).
-    pub particles: usize,
-    /// Largest contact overlap seen at any particle sub-step, over the radius.
-    pub max_particle_overlap: f64,
-    /// Particles removed at the permeate end and at the feed end.
-    pub passed: usize,
-    pub washed_away: usize,
-    /// Fraction of the final mid-plane flow carried inside the solid (φ > 1/2).
-    pub solid_leakage: f64,
-    /// Largest max|∇·v| h / max|v| after any step.
-    pub max_relative_divergence: f64,
-    pub threads: usize,
-    pub stages: Vec<StageSummary>,
-}
-
-struct TimeseriesRow {
-    t: f64,
-    stage: String,
-    flux: f64,
-    per_pore: Vec<f64>,
-    volume: f64,
-    resistance: f64,
-    p_over_j: f64,
-    j_over_j0: f64,
-    re_p: f64,
-    divergence: f64,
-}
-
-fn write_row(w: &mut csv::Writer<std::fs::File>, r: &TimeseriesRow) -> csv::Result<()> {
-    let mut rec = vec![
-        format!("{:.6e}", r.t),
-        r.stage.clone(),
-        format!("{:.9e}", r.flux),
-    ];
-    rec.extend(r.per_pore.iter().map(|j| format!("{j:.9e}")));
-    rec.extend([
-        format!("{:.9e}", r.volume),
-        format!("{:.9e}", r.resistance),
-        format!("{:.9e}", r.p_over_j),
-        format!("{:.6}", r.j_over_j0),
-        format!("{:.6}", r.re_p),
-        format!("{:.3e}", r.divergence),
-    ]);
-    w.write_record(rec)
-}
+pub use crate::report::{StageSummary, Summary};
 
 /// A run stops as unstable when two bodies overlap by more than this fraction of a radius.
 pub const MAX_OVERLAP: f64 = 0.05;
+
+/// Set by Ctrl-C (see [`install_interrupt_handler`]): the run checkpoints and stops.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Makes Ctrl-C (SIGINT, and SIGTERM) stop a run at the end of its current step with a
+/// checkpoint. Call once, from the binary.
+pub fn install_interrupt_handler() -> anyhow::Result<()> {
+    ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst))
+        .context("installing the Ctrl-C handler")
+}
+
+/// What stopped a run early on purpose: Ctrl-C, with a checkpoint written.
+#[derive(Debug, thiserror::Error)]
+#[error("interrupted at t = {time:.4e} s (step {step}); checkpoint written: `foulsim resume {dir}` continues")]
+pub struct Interrupted {
+    pub time: f64,
+    pub step: u64,
+    pub dir: String,
+}
+
+/// The clean membrane's steady flux J0 and how it was found.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct CleanFlux {
+    pub j0: f64,
+    pub time: f64,
+    pub steady: bool,
+    pub source: String,
+}
+
+/// Everything of a run's progress that is not the model: kept in checkpoints.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RunState {
+    /// Current stage and the steps done in it.
+    pub stage: usize,
+    pub stage_step: u64,
+    pub volume: f64,
+    pub re_p_max: f64,
+    pub max_div: f64,
+    pub j0: Option<CleanFlux>,
+    pub steady: SteadyDetector,
+    /// Σ J and the count over the current output interval.
+    pub flux_sum: f64,
+    pub flux_count: u64,
+    /// Σ v over the current output interval (thermal fluctuations: Re_p of the mean flow).
+    pub mean_velocity: Option<Velocity>,
+    pub mean_count: u64,
+    pub feed: Feed,
+    pub existence: ExistenceRecorder,
+    pub field_snapshots: Vec<(f64, String)>,
+    pub particle_snapshots: Vec<(f64, String)>,
+    /// Wall seconds spent before the current process took over.
+    pub wall_before: f64,
+    /// Byte lengths of the CSV outputs at the checkpoint.
+    pub timeseries_len: u64,
+    pub particles_len: u64,
+    /// Particles at the start.
+    pub initial_particles: usize,
+}
+
+/// The open outputs of a run.
+struct Writers {
+    timeseries: csv::Writer<std::fs::File>,
+    particles: csv::Writer<std::fs::File>,
+}
+
+impl Writers {
+    fn lengths(&mut self) -> anyhow::Result<(u64, u64)> {
+        self.timeseries.flush()?;
+        self.particles.flush()?;
+        Ok((
+            self.timeseries.get_ref().metadata()?.len(),
+            self.particles.get_ref().metadata()?.len(),
+        ))
+    }
+}
+
+fn steps_of(duration: f64, dt: f64) -> u64 {
+    ((duration / dt).round() as u64).max(1)
+}
+
+/// The clean membrane's J0 for a run with particles: the same membrane and grid without
+/// particles and without thermal fluctuations (their mean flux is the same:
+/// `validate thermal-flux`), stepped until the flux is steady (at most 2 µs).
+fn clean_flux(scenario: &Scenario) -> anyhow::Result<CleanFlux> {
+    let mut s = scenario.clone();
+    s.particles.concentration = 0.0;
+    s.particles.initial = crate::config::InitialParticles::Keyword("random".into());
+    s.fluid.thermal_fluctuations = false;
+    let mut model = Model::new(Setup::new(s));
+    let mut steady = SteadyDetector::default();
+    let dt = scenario.numerics.dt;
+    let max_steps = steps_of(2e-6, dt);
+    eprintln!("clean membrane: stepping the flow without particles to its steady flux J0 …");
+    for _ in 0..max_steps {
+        model.step(1.0);
+        let (j, _) = model.flux();
+        if !j.is_finite() {
+            bail!(
+                "the clean-membrane flow went unstable at t = {:.4e} s",
+                model.time
+            );
+        }
+        if steady.push(model.time, j) {
+            return Ok(CleanFlux {
+                j0: steady.value(j),
+                time: model.time,
+                steady: true,
+                source: "clean pre-run (same membrane and grid, no particles)".into(),
+            });
+        }
+    }
+    let (j, _) = model.flux();
+    Ok(CleanFlux {
+        j0: j,
+        time: model.time,
+        steady: false,
+        source: "clean pre-run, not steady after 2 µs".into(),
+    })
+}
 
 /// Runs a setup to the end of its stages, writing into `out`. Prints the derived numbers
 /// first (to stdout) and progress (to stderr).
 pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
     std::fs::create_dir_all(out.join("snapshots"))
         .with_context(|| format!("creating output directory {}", out.display()))?;
+    // A fresh run replaces an old one's checkpoint and outputs.
+    for stale in [checkpoint::FILE, "summary.json", "existence.csv"] {
+        let _ = std::fs::remove_file(out.join(stale));
+    }
     std::fs::write(out.join("scenario.toml"), setup.scenario.to_toml())?;
     let particles = crate::coupling::placement::initial_particles(&setup.scenario)?;
+    let initial = particles.len();
+    let model = Model::with_particles(setup, particles);
+    describe(&model);
+    let sc = model.setup.scenario.clone();
+    let j0 = if model.coupling.is_some() {
+        let c = clean_flux(&sc)?;
+        println!(
+            "clean flux J0      {:.5} m/s ({}, t = {:.3} µs)",
+            c.j0,
+            c.source,
+            c.time * 1e6
+        );
+        Some(c)
+    } else {
+        None
+    };
+    let grid = model.fluid.grid.clone();
+    let mut ts = csv::Writer::from_path(out.join("timeseries.csv"))?;
+    ts.write_record(timeseries::header(model.membrane.pore_count()))?;
+    let mut pw = csv::Writer::from_path(out.join("particles.csv"))?;
+    pw.write_record(particle_out::HEADER)?;
+    let mut writers = Writers {
+        timeseries: ts,
+        particles: pw,
+    };
+    let (timeseries_len, particles_len) = writers.lengths()?;
+    write_membrane(&model, out)?;
+    let state = RunState {
+        stage: 0,
+        stage_step: 0,
+        volume: 0.0,
+        re_p_max: 0.0,
+        max_div: 0.0,
+        j0,
+        steady: SteadyDetector::for_run(sc.fluid.thermal_fluctuations),
+        flux_sum: 0.0,
+        flux_count: 0,
+        mean_velocity: sc
+            .fluid
+            .thermal_fluctuations
+            .then(|| Velocity::zeros(&grid)),
+        mean_count: 0,
+        feed: Feed::new(initial as u64),
+        existence: ExistenceRecorder::new(
+            &sc.output.existence_times,
+            sc.output.existence_window,
+            grid.nx,
+        ),
+        field_snapshots: Vec::new(),
+        particle_snapshots: Vec::new(),
+        wall_before: 0.0,
+        timeseries_len,
+        particles_len,
+        initial_particles: initial,
+    };
+    drive(model, state, writers, out)
+}
+
+/// Continues the run in `dir` from its checkpoint (or from the start, with its
+/// `scenario.toml`, when it wrote none), cutting `timeseries.csv` and `particles.csv` back
+/// to the checkpoint and rewriting what came after.
+pub fn resume(dir: &Path) -> anyhow::Result<Summary> {
+    let Some(c) = Checkpoint::read(dir)? else {
+        let path = dir.join("scenario.toml");
+        let text = std::fs::read_to_string(&path).with_context(|| {
+            format!(
+                "{} holds no checkpoint and no scenario.toml: is it a run's output directory?",
+                dir.display()
+            )
+        })?;
+        eprintln!(
+            "no checkpoint in {}: starting the run again from t = 0",
+            dir.display()
+        );
+        let s = parse_scenario(&text, &[])?;
+        return run(Setup::new(s), dir);
+    };
+    let s = parse_scenario(&c.scenario, &[])?;
+    let setup = Setup::new(s);
+    let particles = c
+        .particles
+        .as_ref()
+        .map_or_else(Vec::new, |p| p.particles.clone());
     let mut model = Model::with_particles(setup, particles);
-    let porosity = model.porosity();
-    println!("{}", model.setup.describe(porosity));
-    let with_particles = model.coupling.is_some();
+    model.fluid.restore(c.fluid);
+    if let (Some(coupling), Some(p)) = (model.coupling.as_mut(), c.particles) {
+        coupling.system.restore(p);
+        coupling.passed = c.passed;
+        coupling.washed_away = c.washed_away;
+    }
+    model.time = c.time;
+    model.steps = c.steps;
+    describe(&model);
+    eprintln!(
+        "resuming {} at t = {:.4} µs (step {})",
+        dir.display(),
+        c.time * 1e6,
+        c.steps
+    );
+    let reopen = |name: &str, len: u64| -> anyhow::Result<csv::Writer<std::fs::File>> {
+        let path = dir.join(name);
+        let f = OpenOptions::new()
+            .write(true)
+            .open(&path)
+            .with_context(|| format!("reopening {}", path.display()))?;
+        f.set_len(len)?;
+        drop(f);
+        let f = OpenOptions::new().append(true).open(&path)?;
+        Ok(csv::WriterBuilder::new().from_writer(f))
+    };
+    let writers = Writers {
+        timeseries: reopen("timeseries.csv", c.run.timeseries_len)?,
+        particles: reopen("particles.csv", c.run.particles_len)?,
+    };
+    drive(model, c.run, writers, dir)
+}
+
+fn describe(model: &Model) {
+    println!("{}", model.setup.describe(model.porosity()));
     if let Some(c) = &model.coupling {
         let limits = c.system.substep_limits();
         println!(
@@ -132,224 +296,363 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
             limits.lubrication_time * 1e12
         );
     }
-    let mut particle_rows = if with_particles {
-        let mut w = csv::Writer::from_path(out.join("particles.csv"))?;
-        w.write_record(crate::output::particles::HEADER)?;
-        Some(w)
-    } else {
-        None
-    };
-    let mut particle_snapshots: Vec<(f64, String)> = Vec::new();
-    let particle_count = model.particles().len();
+}
 
+/// The membrane's solid fraction at the cell centres, `snapshots/membrane.vti` (static).
+fn write_membrane(model: &Model, out: &Path) -> anyhow::Result<()> {
+    let g = &model.fluid.grid;
+    let xi = model.setup.interface_width();
+    let phi = vtk::to_vtk_order(
+        g,
+        |i, j, k| {
+            let s = model
+                .membrane
+                .signed_distance(g.position(Location::Center, i, j, k));
+            [crate::geometry::smoothed_profile(s, xi) as f32, 0.0, 0.0]
+        },
+        1,
+    );
+    vtk::write_image_data(
+        &out.join("snapshots").join("membrane.vti"),
+        g,
+        &[vtk::CellArray {
+            name: "membrane_phi",
+            components: 1,
+            values: phi,
+        }],
+    )?;
+    Ok(())
+}
+
+/// Where the largest |v| sits: (x, y, z) of its face, m, and the value.
+fn largest_velocity(g: &Grid, v: &Velocity) -> ([f64; 3], f64) {
+    let mut best = ([0.0; 3], -1.0f64);
+    for (loc, f) in [
+        (Location::FaceX, &v.u),
+        (Location::FaceY, &v.v),
+        (Location::FaceZ, &v.w),
+    ] {
+        let planes = f.len() / (g.ny * g.nz);
+        for i in 0..planes {
+            for j in 0..g.ny {
+                for k in 0..g.nz {
+                    let x = f[(i * g.ny + j) * g.nz + k];
+                    let a = if x.is_finite() {
+                        x.abs()
+                    } else {
+                        f64::INFINITY
+                    };
+                    if a > best.1 {
+                        best = (g.position(loc, i, j, k), a);
+                    }
+                    if !x.is_finite() {
+                        return best;
+                    }
+                }
+            }
+        }
+    }
+    best
+}
+
+fn fmt_point(p: [f64; 3]) -> String {
+    format!(
+        "({:.1}, {:.1}, {:.1}) nm",
+        p[0] * 1e9,
+        p[1] * 1e9,
+        p[2] * 1e9
+    )
+}
+
+/// The stage loop, from `state`'s stage and step to the end.
+fn drive(
+    mut model: Model,
+    mut st: RunState,
+    mut writers: Writers,
+    out: &Path,
+) -> anyhow::Result<Summary> {
     let sc = model.setup.scenario.clone();
     let grid = model.fluid.grid.clone();
     let dt = sc.numerics.dt;
     let mu = sc.fluid.viscosity;
     let tmp0 = model.setup.scales.transmembrane_pressure;
     let nu = model.setup.scales.nu;
-    let pores = model.membrane.pore_count();
-
-    let mut ts = csv::Writer::from_path(out.join("timeseries.csv"))?;
-    let mut header = vec!["t".to_string(), "stage".into(), "flux".into()];
-    header.extend((0..pores).map(|p| format!("flux_pore_{p}")));
-    header.extend(
-        [
-            "permeate_volume",
-            "resistance",
-            "p_over_j",
-            "j_over_j0",
-            "re_p",
-            "divergence",
-        ]
-        .map(String::from),
-    );
-    ts.write_record(&header)?;
-
-    let total_steps: u64 = sc
-        .stage
-        .iter()
-        .map(|s| ((s.duration / dt).round() as u64).max(1))
-        .sum();
+    let xi = model.setup.interface_width();
+    let total_steps: u64 = sc.stage.iter().map(|s| steps_of(s.duration, dt)).sum();
     let mut progress = Progress::new(total_steps, sc.total_duration());
-    let output_every = ((sc.output.every / dt).round() as u64).max(1);
-    let snapshot_every = ((sc.output.snapshot_every / dt).round() as u64).max(1);
-    let mut snapshots: Vec<(f64, String)> = Vec::new();
-    let mut steady = SteadyDetector::for_run(sc.fluid.thermal_fluctuations);
-    let mut mean_velocity = sc
-        .fluid
-        .thermal_fluctuations
-        .then(|| (crate::operators::Velocity::zeros(&grid), 0u64));
-    let mut j0: Option<(f64, f64)> = None;
-    let mut volume = 0.0;
-    let mut re_p_max = 0.0f64;
-    let mut max_div = 0.0f64;
-    let mut scratch = grid.zeros(crate::grid::Location::Center);
-    let mut stages = Vec::new();
-    let mut last_flux = 0.0;
+    let output_every = steps_of(sc.output.every, dt);
+    let snapshot_every = steps_of(sc.output.snapshot_every, dt);
+    let checkpoint_every = steps_of(sc.output.checkpoint_every, dt);
+    let mut scratch = grid.zeros(Location::Center);
     let started = Instant::now();
+    let mut last_flux = 0.0;
 
-    for (si, stage) in sc.stage.iter().enumerate() {
-        let steps = ((stage.duration / dt).round() as u64).max(1);
+    while st.stage < sc.stage.len() {
+        let stage = &sc.stage[st.stage];
+        let steps = steps_of(stage.duration, dt);
         let tmp = tmp0 * stage.pressure_factor;
-        let mut j_start = None;
-        let mut j_max = 0.0f64;
-        for n in 0..steps {
+        while st.stage_step < steps {
             model.step(stage.pressure_factor);
+            st.stage_step += 1;
             let (j, per_pore) = model.flux();
-            volume += j * dt;
-            j_start.get_or_insert(j);
-            j_max = j_max.max(j.abs());
+            if stage.feed {
+                if let Some(c) = model.coupling.as_mut() {
+                    st.feed.step(&sc, &mut c.system, j, dt, model.steps, xi);
+                }
+            }
+            st.volume += j * dt;
             last_flux = j;
 
             let vmax = model.fluid.velocity.max_abs();
-            let div = relative_divergence(&grid, &model.fluid.velocity, &mut scratch);
-            max_div = max_div.max(div);
-            // Re_p of the flow: with thermal fluctuations, of its mean over the output
-            // interval (the instantaneous max|v| is a thermal peak of ~5 rms per face).
-            match mean_velocity.as_mut() {
-                None => re_p_max = re_p_max.max(sc.particles.diameter * vmax / nu),
-                Some((mean, count)) => {
-                    mean.add_scaled(1.0, &model.fluid.velocity);
-                    *count += 1;
-                }
-            }
             if !vmax.is_finite() || !j.is_finite() {
+                let (at, _) = largest_velocity(&grid, &model.fluid.velocity);
                 bail!(
-                    "unstable at t = {:.4e} s (step {}): the velocity is not finite",
-                    model.time,
-                    model.steps
+                    "unstable at t = {:.4e} s (step {}, stage `{}`): the velocity is not finite, first at {}; the last good checkpoint is kept",
+                    model.time, model.steps, stage.name, fmt_point(at)
                 );
             }
             let cfl = vmax * dt / grid.h;
             if cfl > sc.numerics.max_cfl {
+                let (at, _) = largest_velocity(&grid, &model.fluid.velocity);
                 bail!(
-                    "unstable at t = {:.4e} s (step {}): advective CFL {:.3} > numerics.max_cfl = {} (max |v| = {:.3e} m/s)",
-                    model.time, model.steps, cfl, sc.numerics.max_cfl, vmax
+                    "unstable at t = {:.4e} s (step {}, stage `{}`): advective CFL {:.3} > numerics.max_cfl = {} (max |v| = {:.3e} m/s at {}); the last good checkpoint is kept",
+                    model.time, model.steps, stage.name, cfl, sc.numerics.max_cfl, vmax, fmt_point(at)
                 );
             }
             if let Some(c) = &model.coupling {
-                let stats = c.system.stats;
                 // The peak over every particle sub-step so far, not only the last one.
-                if c.system.peak_overlap > MAX_OVERLAP || stats.inside_solid > 0 {
+                if c.system.peak_overlap > MAX_OVERLAP || c.system.stats.inside_solid > 0 {
+                    let inside: Vec<String> = c
+                        .system
+                        .particles
+                        .iter()
+                        .filter(|p| model.membrane.signed_distance(p.position) > 0.0)
+                        .map(|p| format!("{} at {}", p.id, fmt_point(p.position)))
+                        .collect();
                     bail!(
-                        "unstable at t = {:.4e} s (step {}): particle overlap {:.2} % of the radius (bound {:.0} %), {} centres inside the membrane",
-                        model.time, model.steps, 100.0 * c.system.peak_overlap, 100.0 * MAX_OVERLAP, stats.inside_solid
+                        "unstable at t = {:.4e} s (step {}, stage `{}`): particle overlap {:.2} % of the radius (bound {:.0} %), {} centres inside the membrane{}; the last good checkpoint is kept",
+                        model.time, model.steps, stage.name, 100.0 * c.system.peak_overlap, 100.0 * MAX_OVERLAP,
+                        c.system.stats.inside_solid,
+                        if inside.is_empty() { String::new() } else { format!(" ({})", inside.join(", ")) }
                     );
                 }
             }
-            if si == 0 && steady.push(model.time, j) {
-                j0 = Some((steady.value(j), model.time));
+            let div = relative_divergence(&grid, &model.fluid.velocity, &mut scratch);
+            st.max_div = st.max_div.max(div);
+            st.flux_sum += j;
+            st.flux_count += 1;
+            match st.mean_velocity.as_mut() {
+                None => st.re_p_max = st.re_p_max.max(sc.particles.diameter * vmax / nu),
+                Some(mean) => {
+                    mean.add_scaled(1.0, &model.fluid.velocity);
+                    st.mean_count += 1;
+                }
             }
-            let last = n + 1 == steps;
+            // A clean run: J0 is the first stage's flux at the last moment it was steady
+            // (with particles it came from the clean pre-run).
+            if st.stage == 0 && model.coupling.is_none() && st.steady.push(model.time, j) {
+                st.j0 = Some(CleanFlux {
+                    j0: st.steady.value(j),
+                    time: model.time,
+                    steady: true,
+                    source: "this run's first stage".into(),
+                });
+            }
+            if st.existence.wants(model.time, dt) {
+                let profile =
+                    existence_profile(model.particles(), &model.membrane, grid.h, grid.nx);
+                st.existence.record(model.time, dt, &profile);
+            }
+            let last = st.stage_step == steps;
             if model.steps.is_multiple_of(output_every) || last {
-                let re_p = match mean_velocity.as_mut() {
+                let re_p = match st.mean_velocity.as_mut() {
                     None => sc.particles.diameter * vmax / nu,
-                    Some((mean, count)) => {
-                        let re_p = sc.particles.diameter * mean.max_abs() / (*count as f64 * nu);
-                        re_p_max = re_p_max.max(re_p);
+                    Some(mean) => {
+                        let re_p =
+                            sc.particles.diameter * mean.max_abs() / (st.mean_count as f64 * nu);
+                        st.re_p_max = st.re_p_max.max(re_p);
                         mean.set_zero();
-                        *count = 0;
+                        st.mean_count = 0;
                         re_p
                     }
                 };
-                let row = TimeseriesRow {
+                let flux_mean = st.flux_sum / st.flux_count.max(1) as f64;
+                st.flux_sum = 0.0;
+                st.flux_count = 0;
+                let j0 = st.j0.as_ref().map_or(f64::NAN, |c| c.j0);
+                let (passed, washed_away) = model
+                    .coupling
+                    .as_ref()
+                    .map_or((0, 0), |c| (c.passed, c.washed_away));
+                let row = Row {
                     t: model.time,
                     stage: stage.name.clone(),
                     flux: j,
                     per_pore,
-                    volume,
+                    volume: st.volume,
                     resistance: tmp / (mu * j),
                     p_over_j: tmp / j,
-                    j_over_j0: j / j_max,
+                    j_over_j0: j / j0,
                     re_p,
                     divergence: div,
+                    flux_mean,
+                    resistance_mean: tmp / (mu * flux_mean),
+                    counts: region_counts(model.particles(), &model.membrane),
+                    passed,
+                    washed_away,
+                    born: st.feed.born,
                 };
-                write_row(&mut ts, &row)?;
-                ts.flush()?;
-                if let Some(w) = particle_rows.as_mut() {
-                    crate::output::particles::write_rows(w, model.time, model.particles())?;
-                    w.flush()?;
-                }
-            }
-            if model.steps.is_multiple_of(snapshot_every) || (last && si + 1 == sc.stage.len()) {
-                let name = format!("fields_{:06}.vti", snapshots.len());
-                write_fields(
-                    &model,
-                    stage.pressure_factor,
-                    &out.join("snapshots").join(&name),
-                )?;
-                snapshots.push((model.time, format!("snapshots/{name}")));
-                write_collection(&out.join("fields.pvd"), &snapshots)?;
-                if with_particles {
-                    let name = format!("particles_{:06}.vtp", particle_snapshots.len());
-                    crate::output::particles::write_points(
-                        &out.join("snapshots").join(&name),
+                timeseries::write_row(&mut writers.timeseries, &row)?;
+                writers.timeseries.flush()?;
+                if model.coupling.is_some() {
+                    particle_out::write_rows(
+                        &mut writers.particles,
+                        model.time,
                         model.particles(),
                     )?;
-                    particle_snapshots.push((model.time, format!("snapshots/{name}")));
-                    write_collection(&out.join("particles.pvd"), &particle_snapshots)?;
+                    writers.particles.flush()?;
                 }
             }
+            let end_of_run = last && st.stage + 1 == sc.stage.len();
+            if model.steps.is_multiple_of(snapshot_every) || end_of_run {
+                write_snapshot(&model, stage.pressure_factor, &mut st, out)?;
+            }
             progress.update(model.steps, model.time, j);
+            let interrupted = INTERRUPTED.load(Ordering::SeqCst);
+            if model.steps.is_multiple_of(checkpoint_every) || interrupted {
+                if last {
+                    // The next stage begins with the next step.
+                    st.stage += 1;
+                    st.stage_step = 0;
+                }
+                write_checkpoint(&model, &mut st, &mut writers, started, out)?;
+                if last {
+                    st.stage -= 1;
+                    st.stage_step = steps;
+                }
+                if interrupted {
+                    progress.finish(model.time, j);
+                    return Err(Interrupted {
+                        time: model.time,
+                        step: model.steps,
+                        dir: out.display().to_string(),
+                    }
+                    .into());
+                }
+            }
         }
-        stages.push(StageSummary {
-            name: stage.name.clone(),
-            j_start: j_start.unwrap_or(0.0),
-            j_end: last_flux,
-            rt_end: tmp / (mu * last_flux),
-        });
-        if si == 0 && j0.is_none() {
-            eprintln!(
-                "warning: the flux of stage `{}` did not become steady (criterion: {}); j0 is its last value",
-                stage.name,
-                steady.describe()
-            );
-        }
+        st.stage += 1;
+        st.stage_step = 0;
     }
     progress.finish(model.time, last_flux);
-    let wall = started.elapsed().as_secs_f64();
-    let (j0_value, j0_time, is_steady) = match j0 {
-        Some((j, t)) => (j, t, true),
-        None => (stages[0].j_end, sc.stage[0].duration, false),
-    };
-    let summary = Summary {
+    st.existence.write_csv(&out.join("existence.csv"), grid.h)?;
+    let wall = st.wall_before + started.elapsed().as_secs_f64();
+    let j0 = st.j0.clone().unwrap_or(CleanFlux {
+        j0: last_flux,
+        time: model.time,
+        steady: false,
+        source: "never steady: the run's last flux".into(),
+    });
+    if !j0.steady {
+        eprintln!(
+            "warning: the clean flux did not become steady (criterion: {}); j0 = {:.5} m/s is its last value",
+            st.steady.describe(),
+            j0.j0
+        );
+    }
+    let info = Summary {
         scenario: sc.name.clone(),
-        j0: j0_value,
-        j0_time,
-        steady: is_steady,
-        steady_criterion: steady.describe(),
-        membrane_resistance: tmp0 / (mu * j0_value),
+        j0: j0.j0,
+        j0_time: j0.time,
+        steady: j0.steady,
+        j0_source: j0.source,
+        steady_criterion: if model.coupling.is_some() {
+            SteadyDetector::default().describe()
+        } else {
+            st.steady.describe()
+        },
+        membrane_resistance: tmp0 / (mu * j0.j0),
         j_reference_dagan: model.setup.scales.flux_estimate,
         j_reference_array: model.setup.scales.flux_array_estimate,
-        flux_final: last_flux,
-        re_p_max,
+        re_p_max: st.re_p_max,
         steps: model.steps,
         wall_seconds: wall,
-        ms_per_step: 1e3 * wall / model.steps as f64,
         cells: grid.cells(),
         grid: [grid.nx, grid.ny, grid.nz],
         cell_size: grid.h,
         dt,
         viscous_substeps: model.setup.substeps.count,
-        porosity,
+        porosity: model.porosity(),
         porosity_nominal: model.setup.scales.porosity_nominal,
-        particles: particle_count,
+        particles: st.initial_particles,
         max_particle_overlap: model
             .coupling
             .as_ref()
             .map_or(0.0, |c| c.system.peak_overlap),
+        solid_leakage: model.solid_leakage(),
+        max_relative_divergence: st.max_div,
+        threads: rayon::current_num_threads(),
+        ..Summary::default()
+    };
+    let summary = crate::report::finish(out, info)?;
+    Ok(summary)
+}
+
+fn write_snapshot(
+    model: &Model,
+    pressure_factor: f64,
+    st: &mut RunState,
+    out: &Path,
+) -> anyhow::Result<()> {
+    let name = format!("fields_{:06}.vti", st.field_snapshots.len());
+    fields::write_fields(model, pressure_factor, &out.join("snapshots").join(&name))?;
+    st.field_snapshots
+        .push((model.time, format!("snapshots/{name}")));
+    vtk::write_collection(&out.join("fields.pvd"), &st.field_snapshots)?;
+    if model.coupling.is_some() {
+        let name = format!("particles_{:06}.vtp", st.particle_snapshots.len());
+        particle_out::write_points(&out.join("snapshots").join(&name), model.particles())?;
+        st.particle_snapshots
+            .push((model.time, format!("snapshots/{name}")));
+        vtk::write_collection(&out.join("particles.pvd"), &st.particle_snapshots)?;
+    }
+    // All of it as one time series of parts: fields, particles, the membrane.
+    let mut parts = Vec::new();
+    for (k, (t, f)) in st.field_snapshots.iter().enumerate() {
+        parts.push((*t, 0, f.clone()));
+        if let Some((_, p)) = st.particle_snapshots.get(k) {
+            parts.push((*t, 1, p.clone()));
+        }
+        parts.push((*t, 2, "snapshots/membrane.vti".to_string()));
+    }
+    vtk::write_parts(&out.join("run.pvd"), &parts)?;
+    Ok(())
+}
+
+fn write_checkpoint(
+    model: &Model,
+    st: &mut RunState,
+    writers: &mut Writers,
+    started: Instant,
+    out: &Path,
+) -> anyhow::Result<()> {
+    let (ts, ps) = writers.lengths()?;
+    st.timeseries_len = ts;
+    st.particles_len = ps;
+    let mut run = st.clone();
+    run.wall_before += started.elapsed().as_secs_f64();
+    let c = Checkpoint {
+        format: checkpoint::FORMAT,
+        scenario: model.setup.scenario.to_toml(),
+        time: model.time,
+        steps: model.steps,
+        fluid: model.fluid.state(),
+        particles: model.coupling.as_ref().map(|c| c.system.state()),
         passed: model.coupling.as_ref().map_or(0, |c| c.passed),
         washed_away: model.coupling.as_ref().map_or(0, |c| c.washed_away),
-        solid_leakage: model.solid_leakage(),
-        max_relative_divergence: max_div,
-        threads: rayon::current_num_threads(),
-        stages,
+        run,
     };
-    let mut f = std::fs::File::create(out.join("summary.json"))?;
-    f.write_all(serde_json::to_string_pretty(&summary)?.as_bytes())?;
-    f.write_all(b"\n")?;
-    Ok(summary)
+    c.write(out)
 }
 
 /// The output directory of a run: `--out`, else the scenario's.

@@ -1,0 +1,175 @@
+//! Probability of particle existence along x (paper Figs. 6, 9, 10, 14; DESIGN.md §5):
+//! at each x, the fraction of the pores' projected cross-section (the union of the pore
+//! disks, N π R², seen along x) that particle material covers,
+//!
+//!   P(x) = Σ_particles Σ_pores A_lens(r(x), R, d) / (N π R²),  r(x)² = a² − (x − X)²,
+//!
+//! with A_lens the exact area common to the particle's disk at x (radius r, centre (Y, Z))
+//! and a pore disk (radius R, axis at distance d, nearest periodic image). Particles do not
+//! overlap, so the sum is the covered area. P is sampled at cell-centred bins of width h
+//! every step of a window of `output.existence_window` ending at each requested time, and
+//! averaged over the window.
+
+use std::f64::consts::PI;
+
+use serde::{Deserialize, Serialize};
+
+use crate::geometry::MembraneGeometry;
+use crate::particles::neighbours::separation;
+use crate::particles::Particle;
+
+/// Area common to two disks of radii r and big_r whose centres are d apart.
+pub fn lens_area(r: f64, big_r: f64, d: f64) -> f64 {
+    if r <= 0.0 || big_r <= 0.0 || d >= r + big_r {
+        return 0.0;
+    }
+    if d <= (big_r - r).abs() {
+        let m = r.min(big_r);
+        return PI * m * m;
+    }
+    let c1 = ((d * d + r * r - big_r * big_r) / (2.0 * d * r)).clamp(-1.0, 1.0);
+    let c2 = ((d * d + big_r * big_r - r * r) / (2.0 * d * big_r)).clamp(-1.0, 1.0);
+    let k = (-d + r + big_r) * (d + r - big_r) * (d - r + big_r) * (d + r + big_r);
+    r * r * c1.acos() + big_r * big_r * c2.acos() - 0.5 * k.max(0.0).sqrt()
+}
+
+/// The profile P(x) at bin centres (i + ½) h, i < nx.
+pub fn existence_profile(
+    particles: &[Particle],
+    membrane: &MembraneGeometry,
+    h: f64,
+    nx: usize,
+) -> Vec<f64> {
+    let mut p = vec![0.0; nx];
+    let big_r = membrane.radius;
+    let pores = membrane.pore_count();
+    let open = pores as f64 * PI * big_r * big_r;
+    if open <= 0.0 {
+        return p;
+    }
+    for q in particles {
+        let (a, [x, y, z]) = (q.radius, q.position);
+        let i0 = (((x - a) / h - 0.5).ceil().max(0.0)) as usize;
+        let i1 = ((((x + a) / h - 0.5).floor()) as usize).min(nx.saturating_sub(1));
+        for (i, pi) in p.iter_mut().enumerate().take(i1 + 1).skip(i0) {
+            let dx = (i as f64 + 0.5) * h - x;
+            let r2 = a * a - dx * dx;
+            if r2 <= 0.0 {
+                continue;
+            }
+            let r = r2.sqrt();
+            for k in 0..pores {
+                let [py, pz] = membrane.pore_axis(k);
+                let s = separation([0.0, y, z], [0.0, py, pz], membrane.section);
+                *pi += lens_area(r, big_r, s[1].hypot(s[2])) / open;
+            }
+        }
+    }
+    p
+}
+
+/// Window means of P(x) at the requested times (kept in checkpoints).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ExistenceRecorder {
+    /// Requested times, s, and the window, s.
+    pub times: Vec<f64>,
+    pub window: f64,
+    /// Per requested time: the sum of the samples and their count.
+    pub sums: Vec<Vec<f64>>,
+    pub counts: Vec<u64>,
+}
+
+impl ExistenceRecorder {
+    pub fn new(times: &[f64], window: f64, nx: usize) -> Self {
+        ExistenceRecorder {
+            times: times.to_vec(),
+            window,
+            sums: vec![vec![0.0; nx]; times.len()],
+            counts: vec![0; times.len()],
+        }
+    }
+
+    /// True when time t falls in some requested window (t_k − window, t_k].
+    pub fn wants(&self, t: f64, dt: f64) -> bool {
+        self.times
+            .iter()
+            .any(|&tk| t > tk - self.window - 0.5 * dt && t <= tk + 0.5 * dt)
+    }
+
+    /// Adds the profile at time t to every window that holds t.
+    pub fn record(&mut self, t: f64, dt: f64, profile: &[f64]) {
+        for (k, &tk) in self.times.iter().enumerate() {
+            if t > tk - self.window - 0.5 * dt && t <= tk + 0.5 * dt {
+                for (s, v) in self.sums[k].iter_mut().zip(profile) {
+                    *s += v;
+                }
+                self.counts[k] += 1;
+            }
+        }
+    }
+
+    /// (time, mean profile) of the windows that received samples.
+    pub fn means(&self) -> Vec<(f64, Vec<f64>)> {
+        self.times
+            .iter()
+            .zip(&self.sums)
+            .zip(&self.counts)
+            .filter(|(_, &n)| n > 0)
+            .map(|((&t, s), &n)| (t, s.iter().map(|v| v / n as f64).collect()))
+            .collect()
+    }
+
+    /// Writes `existence.csv`: x (bin centre, m), then one column per requested time that
+    /// the run reached, headed `t=<seconds>`.
+    pub fn write_csv(&self, path: &std::path::Path, h: f64) -> anyhow::Result<()> {
+        let means = self.means();
+        let mut w = csv::Writer::from_path(path)?;
+        let mut header = vec!["x".to_string()];
+        header.extend(means.iter().map(|(t, _)| format!("t={t:e}")));
+        w.write_record(&header)?;
+        let nx = self.sums.first().map_or(0, Vec::len);
+        for i in 0..nx {
+            let mut rec = vec![format!("{:.6e}", (i as f64 + 0.5) * h)];
+            rec.extend(means.iter().map(|(_, p)| format!("{:.6e}", p[i])));
+            w.write_record(&rec)?;
+        }
+        w.flush()?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn lens_area_limits_and_half_overlap() {
+        assert_eq!(lens_area(1.0, 2.0, 3.5), 0.0);
+        assert_relative_eq!(lens_area(1.0, 2.0, 0.5), PI, max_relative = 1e-15);
+        // Two unit disks one radius apart: 2π/3 − √3/2 (the classic lens).
+        assert_relative_eq!(
+            lens_area(1.0, 1.0, 1.0),
+            2.0 * PI / 3.0 - 0.75f64.sqrt(),
+            max_relative = 1e-12
+        );
+    }
+
+    #[test]
+    fn a_sphere_on_a_pore_axis_covers_its_cross_section() {
+        let m = MembraneGeometry::new(0.0, 1.0, 150e-9, [2, 2], [800e-9, 800e-9]);
+        let a = 50e-9;
+        let q = Particle::new(0, a, 1.0, [500e-9, 200e-9, 200e-9], [0.0; 3]);
+        let h = 1e-9;
+        let p = existence_profile(&[q], &m, h, 1000);
+        // The integral over x of the covered area is the sphere's volume.
+        let volume: f64 = p.iter().sum::<f64>() * h * 4.0 * PI * 150e-9 * 150e-9;
+        assert_relative_eq!(volume, 4.0 / 3.0 * PI * a * a * a, max_relative = 1e-4);
+        // At its centre plane: π a² over the four pores' area.
+        assert_relative_eq!(
+            p[500],
+            (a * a) / (4.0 * 150e-9 * 150e-9),
+            max_relative = 1e-3
+        );
+    }
+}

@@ -1,0 +1,398 @@
+//! What a finished run reports, computed from its files so that `foulsim report DIR` and
+//! the run itself give the same: `summary.json` (the stage analysis from
+//! `timeseries.csv`, the counts from its last row) and the PNG plots of `plots/` (J vs V,
+//! Rt vs t, J/J0 per stage, existence profiles, and a side view of the particles at each
+//! snapshot).
+
+use std::path::Path;
+
+use anyhow::Context;
+use plotters::style::RGBColor;
+use serde::{Deserialize, Serialize};
+
+use crate::config::{parse_scenario, Scenario};
+use crate::diagnostics::fouling::{classify, smoothing_window};
+use crate::geometry::MembraneGeometry;
+use crate::output::plot::{line_plot, particle_picture, Series};
+use crate::output::timeseries::{self, Row};
+
+/// Per-stage figures of `summary.json`.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct StageSummary {
+    pub name: String,
+    pub pressure_factor: f64,
+    /// Start of the stage and its last output row, s.
+    pub t_start: f64,
+    pub t_end: f64,
+    /// Interval-mean flux at the stage's first output row after the flow's start-up (see
+    /// `finish`) and at its last, and its largest after the start-up (the J0 of the
+    /// paper's Fig. 15), m/s.
+    pub j_start: f64,
+    pub j_end: f64,
+    pub j_max: f64,
+    /// Total resistance ΔP/(μ J) at the end (interval-mean J), 1/m.
+    pub rt_end: f64,
+    /// Fouling mode by the rule of diagnostics::fouling.
+    pub mode: String,
+    /// Inflection time of Rt(t) (the + → − change of Rt''), s; null if none.
+    pub inflection_time: Option<f64>,
+    /// Sign changes of the smoothed Rt'': (t, "+-" or "-+").
+    pub sign_changes: Vec<(f64, String)>,
+    /// The smoothing window of Rt'', s.
+    pub smoothing_window: f64,
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Summary {
+    pub scenario: String,
+    /// Clean steady flux J0, m/s: a clean run's first stage at the last moment it was
+    /// steady; with particles, a clean pre-run of the same membrane and grid.
+    pub j0: f64,
+    /// Simulated time at which J0 was taken, s.
+    pub j0_time: f64,
+    pub steady: bool,
+    pub j0_source: String,
+    /// The criterion for `steady`.
+    pub steady_criterion: String,
+    /// ΔP / (μ J0), 1/m.
+    pub membrane_resistance: f64,
+    /// Dagan–Weinbaum–Pfeffer estimate for isolated pores, m/s.
+    pub j_reference_dagan: f64,
+    /// The same with the first-order pore–pore interaction of the array, m/s.
+    pub j_reference_array: f64,
+    /// Instantaneous flux of the last row, m/s.
+    pub flux_final: f64,
+    /// Largest particle Reynolds number d max|u| / ν seen (with thermal fluctuations, of
+    /// the velocity averaged over each output interval).
+    pub re_p_max: f64,
+    pub steps: u64,
+    pub wall_seconds: f64,
+    pub ms_per_step: f64,
+    pub cells: usize,
+    pub grid: [usize; 3],
+    pub cell_size: f64,
+    pub dt: f64,
+    pub viscous_substeps: u32,
+    /// Open area fraction of the membrane's mid-plane as built (mean of 1 − φ).
+    pub porosity: f64,
+    pub porosity_nominal: f64,
+    /// Particles at the start.
+    pub particles: usize,
+    /// Particles born by the feed.
+    pub born: u64,
+    /// Largest contact overlap seen at any particle sub-step, over the radius.
+    pub max_particle_overlap: f64,
+    /// Particles removed at the permeate end (passed) and at the feed end (washed away).
+    pub passed: usize,
+    pub washed_away: usize,
+    /// Particles retained at the end: in the pores plus the feed-side deposit.
+    pub deposited: usize,
+    pub in_pores: usize,
+    pub feed_side_deposit: usize,
+    /// Suspended on the feed side and on the permeate side at the end.
+    pub in_feed: usize,
+    pub on_permeate_side: usize,
+    /// Rejection 1 − passed / (passed + deposited): of the particles that reached the
+    /// membrane, the fraction it kept.
+    pub rejection: f64,
+    /// Fraction of the final mid-plane flow carried inside the solid (φ > 1/2).
+    pub solid_leakage: f64,
+    /// Largest max|∇·v| h / max|v| after any step.
+    pub max_relative_divergence: f64,
+    pub threads: usize,
+    pub stages: Vec<StageSummary>,
+}
+
+/// Fills `summary`'s stage analysis and counts from `dir`'s files, writes `summary.json`
+/// and draws the plots.
+pub fn finish(dir: &Path, mut summary: Summary) -> anyhow::Result<Summary> {
+    let scenario = read_scenario(dir)?;
+    let rows = timeseries::read(&dir.join("timeseries.csv"))?;
+    // The whole |D| Lx drops across the membrane and its deposit (DESIGN.md §2).
+    let tmp0 = scenario.drive.pressure_gradient.abs() * scenario.domain.length[0];
+    let mu = scenario.fluid.viscosity;
+    // The flow's own start-up (from rest, and after each change of pressure) is left out
+    // of the stage analysis: as long as the clean flow took to become steady.
+    let settle = if summary.j0_time > 0.0 {
+        summary.j0_time
+    } else {
+        0.2e-6
+    };
+    summary.stages = stage_summaries(&scenario, &rows, tmp0, mu, settle);
+    if let Some(last) = rows.last() {
+        summary.flux_final = last.flux;
+        summary.passed = last.passed;
+        summary.washed_away = last.washed_away;
+        summary.born = last.born;
+        summary.in_pores = last.counts.pore;
+        summary.feed_side_deposit = last.counts.deposit;
+        summary.deposited = last.counts.pore + last.counts.deposit;
+        summary.in_feed = last.counts.feed;
+        summary.on_permeate_side = last.counts.permeate;
+        let reached = summary.passed + summary.deposited;
+        summary.rejection = if reached > 0 {
+            1.0 - summary.passed as f64 / reached as f64
+        } else {
+            f64::NAN
+        };
+    }
+    if summary.steps > 0 {
+        summary.ms_per_step = 1e3 * summary.wall_seconds / summary.steps as f64;
+    }
+    let mut text = serde_json::to_string_pretty(&summary)?;
+    text.push('\n');
+    // NaN is not JSON: serde_json writes null for it.
+    std::fs::write(dir.join("summary.json"), text)?;
+    draw(dir, &scenario, &rows, &summary)?;
+    Ok(summary)
+}
+
+/// `foulsim report DIR`: summary and plots again from the files.
+pub fn report(dir: &Path) -> anyhow::Result<Summary> {
+    let path = dir.join("summary.json");
+    let summary: Summary = match std::fs::read_to_string(&path) {
+        Ok(text) => {
+            serde_json::from_str(&text).with_context(|| format!("reading {}", path.display()))?
+        }
+        Err(_) => {
+            eprintln!(
+                "warning: {} has no summary.json (the run has not finished): the run's own figures (wall time, J0, …) are left at zero",
+                dir.display()
+            );
+            Summary::default()
+        }
+    };
+    finish(dir, summary)
+}
+
+fn read_scenario(dir: &Path) -> anyhow::Result<Scenario> {
+    let path = dir.join("scenario.toml");
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("{}: not a run's output directory", path.display()))?;
+    Ok(parse_scenario(&text, &[])?)
+}
+
+/// The stage analysis of diagnostics::fouling on Rt = ΔP/(μ J̄), J̄ the interval mean.
+fn stage_summaries(
+    s: &Scenario,
+    rows: &[Row],
+    tmp0: f64,
+    mu: f64,
+    settle: f64,
+) -> Vec<StageSummary> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    for stage in &s.stage {
+        let n = rows[start..]
+            .iter()
+            .take_while(|r| r.stage == stage.name)
+            .count();
+        let all = &rows[start..start + n];
+        start += n;
+        let Some(first) = all.first() else {
+            continue;
+        };
+        let t_begin = first.t - s.output.every;
+        let settled: Vec<Row> = all
+            .iter()
+            .filter(|r| r.t - t_begin >= settle.min(0.5 * stage.duration))
+            .cloned()
+            .collect();
+        let part = if settled.len() >= 2 {
+            &settled[..]
+        } else {
+            all
+        };
+        let tmp = tmp0 * stage.pressure_factor;
+        let t: Vec<f64> = part.iter().map(|r| r.t).collect();
+        let rt: Vec<f64> = part.iter().map(|r| tmp / (mu * r.flux_mean)).collect();
+        let window = smoothing_window(stage.duration, s.output.every);
+        let shape = classify(&t, &rt, window, stage.pressure_factor);
+        let last = part.last().expect("non-empty");
+        out.push(StageSummary {
+            name: stage.name.clone(),
+            pressure_factor: stage.pressure_factor,
+            t_start: t_begin,
+            t_end: last.t,
+            j_start: part[0].flux_mean,
+            j_end: last.flux_mean,
+            j_max: part
+                .iter()
+                .map(|r| r.flux_mean)
+                .fold(f64::NEG_INFINITY, f64::max),
+            rt_end: tmp / (mu * last.flux_mean),
+            mode: shape.mode,
+            inflection_time: shape.inflection_time,
+            sign_changes: shape.sign_changes,
+            smoothing_window: window,
+        });
+    }
+    out
+}
+
+/// Named curves: (label, points).
+type Curves = Vec<(String, Vec<(f64, f64)>)>;
+/// One side-view frame: time and (x, y, radius) per particle.
+type Frame = (f64, Vec<(f64, f64, f64)>);
+
+const COLORS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(23, 190, 207),
+];
+
+fn draw(dir: &Path, s: &Scenario, rows: &[Row], summary: &Summary) -> anyhow::Result<()> {
+    let plots = dir.join("plots");
+    std::fs::create_dir_all(&plots)?;
+    if rows.len() < 2 {
+        return Ok(());
+    }
+    let per_stage =
+        |f: &dyn Fn(&Row, &StageSummary) -> (f64, f64)| -> Vec<(String, Vec<(f64, f64)>)> {
+            summary
+                .stages
+                .iter()
+                .map(|st| {
+                    let pts = rows
+                        .iter()
+                        .filter(|r| r.stage == st.name)
+                        .map(|r| f(r, st))
+                        .collect();
+                    (st.name.clone(), pts)
+                })
+                .collect()
+        };
+    let plot = |name: &str, title: &str, xl: &str, yl: &str, v: Curves| {
+        let ser: Vec<Series> = v
+            .iter()
+            .enumerate()
+            .map(|(k, (n, p))| Series {
+                label: n,
+                points: p.clone(),
+                color: COLORS[k % COLORS.len()],
+            })
+            .collect();
+        line_plot(&plots.join(name), title, xl, yl, &ser, false)
+    };
+    plot(
+        "flux_vs_volume.png",
+        "Permeate flux against permeate volume (paper Fig. 3)",
+        "permeate volume per area V (µm)",
+        "J (m/s, mean over each output interval)",
+        per_stage(&|r, _| (r.volume * 1e6, r.flux_mean)),
+    )?;
+    plot(
+        "resistance_vs_time.png",
+        "Total resistance Rt = ΔP/(μJ) (paper Fig. 4)",
+        "t (µs)",
+        "Rt (1/m)",
+        per_stage(&|r, _| (r.t * 1e6, r.resistance_mean)),
+    )?;
+    plot(
+        "normalized_flux.png",
+        "J/J0 per stage, J0 the stage's largest flux (paper Fig. 15)",
+        "time since the stage began (µs)",
+        "J/J0",
+        per_stage(&|r, st| ((r.t - st.t_start) * 1e6, r.flux_mean / st.j_max)),
+    )?;
+    // Existence profiles around the membrane.
+    let ex = dir.join("existence.csv");
+    if ex.exists() {
+        let mut rd = csv::Reader::from_path(&ex)?;
+        let names: Vec<String> = rd.headers()?.iter().skip(1).map(String::from).collect();
+        let mut cols: Vec<Vec<(f64, f64)>> = vec![Vec::new(); names.len()];
+        let (x0, x1) = (
+            s.membrane.center_x - 0.5 * s.membrane.thickness - 3.0 * s.particles.diameter,
+            s.membrane.center_x + 0.5 * s.membrane.thickness + 2.0 * s.particles.diameter,
+        );
+        for rec in rd.records() {
+            let rec = rec?;
+            let x: f64 = rec[0].parse()?;
+            if x < x0 || x > x1 {
+                continue;
+            }
+            for (k, c) in cols.iter_mut().enumerate() {
+                c.push((x * 1e6, rec[k + 1].parse()?));
+            }
+        }
+        if !names.is_empty() && cols[0].len() > 1 {
+            let v = names
+                .iter()
+                .zip(cols)
+                .map(|(n, c)| {
+                    let t: f64 = n.trim_start_matches("t=").parse().unwrap_or(0.0);
+                    (format!("t = {:.2} µs", t * 1e6), c)
+                })
+                .collect();
+            plot(
+                "existence.png",
+                "Probability of particle existence in the pores' cross-section (paper Figs. 6, 9, 10)",
+                "x (µm); membrane between the feed and permeate faces",
+                "P(x)",
+                v,
+            )?;
+        }
+    }
+    draw_particle_pictures(dir, s, &plots)?;
+    Ok(())
+}
+
+/// One side view per VTK snapshot time, from the nearest `particles.csv` rows.
+fn draw_particle_pictures(dir: &Path, s: &Scenario, plots: &Path) -> anyhow::Result<()> {
+    let csv_path = dir.join("particles.csv");
+    let Ok(text) = std::fs::read_to_string(dir.join("fields.pvd")) else {
+        return Ok(());
+    };
+    let times: Vec<f64> = text
+        .split("timestep=\"")
+        .skip(1)
+        .filter_map(|r| r.split('"').next()?.parse().ok())
+        .collect();
+    let mut frames: Vec<Frame> = Vec::new();
+    if csv_path.exists() {
+        let mut rd = csv::Reader::from_path(&csv_path)?;
+        for rec in rd.records() {
+            let rec = rec?;
+            let t: f64 = rec[0].parse()?;
+            let p = (rec[2].parse()?, rec[3].parse()?, 0.5 * s.particles.diameter);
+            match frames.last_mut() {
+                Some((ft, v)) if *ft == t => v.push(p),
+                _ => frames.push((t, vec![p])),
+            }
+        }
+    }
+    let m = MembraneGeometry::from_scenario(s);
+    let [py, _] = m.pitch();
+    let bands: Vec<(f64, f64)> = (0..m.pores[0])
+        .map(|j| {
+            let c = (j as f64 + 0.5) * py;
+            (c - m.radius, c + m.radius)
+        })
+        .collect();
+    for (k, &t) in times.iter().enumerate() {
+        let frame = frames
+            .iter()
+            .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()));
+        let particles = frame.map_or(&[][..], |f| f.1.as_slice());
+        particle_picture(
+            &plots.join(format!("particles_{k:06}.png")),
+            &format!(
+                "{}: t = {:.3} µs, {} particles (side view, projected along z)",
+                s.name,
+                t * 1e6,
+                particles.len()
+            ),
+            [s.domain.length[0], s.domain.length[1]],
+            (m.x0, m.x1),
+            &bands,
+            particles,
+        )?;
+    }
+    Ok(())
+}

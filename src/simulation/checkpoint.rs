@@ -1,0 +1,77 @@
+//! Checkpoints (DESIGN.md §6 `checkpoint`): everything a run needs to continue as if it
+//! had never stopped — the fluid's velocity and pressures and the noise's draw counter,
+//! the particles with their contact springs and Verlet list, the feed, the counters and
+//! accumulators of the diagnostics, and the lengths of `timeseries.csv` and
+//! `particles.csv` at that moment (a resumed run cuts them back to those and rewrites
+//! what came after). Serialised with postcard (compact binary serde: f64 bit patterns
+//! round-trip exactly), written to `checkpoint.tmp`, synced, then renamed over
+//! `checkpoint`: a kill at any moment leaves the previous checkpoint or the new one whole.
+
+use std::io::Write;
+use std::path::Path;
+
+use anyhow::Context;
+use serde::{Deserialize, Serialize};
+
+use crate::fluid::FluidState;
+use crate::particles::system::ParticleState;
+
+use super::RunState;
+
+/// Bumped whenever the layout changes: an old checkpoint is refused, not misread.
+pub const FORMAT: u32 = 1;
+pub const FILE: &str = "checkpoint";
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Checkpoint {
+    pub format: u32,
+    /// The fully resolved scenario, TOML.
+    pub scenario: String,
+    pub time: f64,
+    pub steps: u64,
+    pub fluid: FluidState,
+    pub particles: Option<ParticleState>,
+    pub passed: usize,
+    pub washed_away: usize,
+    pub run: RunState,
+}
+
+impl Checkpoint {
+    /// Writes `dir/checkpoint` atomically.
+    pub fn write(&self, dir: &Path) -> anyhow::Result<()> {
+        let bytes = postcard::to_allocvec(self).context("serialising the checkpoint")?;
+        let tmp = dir.join(format!("{FILE}.tmp"));
+        {
+            let mut f = std::fs::File::create(&tmp)
+                .with_context(|| format!("creating {}", tmp.display()))?;
+            f.write_all(&bytes)?;
+            f.sync_all()?;
+        }
+        std::fs::rename(&tmp, dir.join(FILE))
+            .with_context(|| format!("renaming {} over {FILE}", tmp.display()))?;
+        Ok(())
+    }
+
+    /// Reads `dir/checkpoint`; `None` when there is none.
+    pub fn read(dir: &Path) -> anyhow::Result<Option<Checkpoint>> {
+        let path = dir.join(FILE);
+        let bytes = match std::fs::read(&path) {
+            Ok(b) => b,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(e).with_context(|| format!("reading {}", path.display())),
+        };
+        let c: Checkpoint = postcard::from_bytes(&bytes).with_context(|| {
+            format!(
+                "{} is not a foulsim checkpoint of format {FORMAT}",
+                path.display()
+            )
+        })?;
+        anyhow::ensure!(
+            c.format == FORMAT,
+            "{} has format {}, this foulsim reads {FORMAT}",
+            path.display(),
+            c.format
+        );
+        Ok(Some(c))
+    }
+}

@@ -1,0 +1,162 @@
+//! Resume (DESIGN.md §6 `checkpoint`): a run stopped by Ctrl-C or `kill -9` and resumed
+//! writes the same `timeseries.csv`, bit for bit, as one that ran through — with
+//! particles, the feed and thermal fluctuations on, so every piece of state counts.
+
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+mod common;
+
+/// A small membrane (one pore, 48 × 16 × 16 cells at d/4) fed a 20 % suspension with the
+/// noise on, then a backwash: 540 steps, rows every 20, checkpoints every 40 steps.
+const SCENARIO: &str = r#"
+name = "resume-check"
+seed = 3
+[domain]
+length = [1.2e-6, 0.4e-6, 0.4e-6]
+[numerics]
+cells_per_diameter = 4
+[particles]
+concentration = 0.2
+[membrane]
+pores = [1, 1]
+center_x = 0.6e-6
+[[stage]]
+name = "filtration"
+duration = 0.2e-6
+pressure_factor = 1.0
+feed = true
+[[stage]]
+name = "backwash"
+duration = 0.016e-6
+pressure_factor = -8.0
+feed = false
+[output]
+every = 8e-9
+snapshot_every = 0.032e-6
+existence_times = [0.1e-6, 0.21e-6]
+existence_window = 0.01e-6
+checkpoint_every = 0.016e-6
+"#;
+
+fn spawn(args: &[&str]) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_foulsim"))
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Waits until `dir` holds a checkpoint and the time series has grown past it.
+fn wait_for_checkpoint(dir: &Path, child: &mut Child) {
+    let start = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("the run ended ({status}) before it could be stopped");
+        }
+        let rows =
+            std::fs::read_to_string(dir.join("timeseries.csv")).map_or(0, |t| t.lines().count());
+        if dir.join("checkpoint").exists() && rows > 6 {
+            return;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(300),
+            "no checkpoint after 300 s"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+fn timeseries(dir: &Path) -> String {
+    std::fs::read_to_string(dir.join("timeseries.csv")).unwrap()
+}
+
+#[test]
+fn stopped_and_resumed_runs_repeat_the_uninterrupted_one() {
+    let scenario = common::fresh_dir("resume-scenario");
+    std::fs::create_dir_all(&scenario).unwrap();
+    let file = scenario.join("resume.toml");
+    std::fs::write(&file, SCENARIO).unwrap();
+    let file = file.to_str().unwrap();
+
+    let whole = common::fresh_dir("resume-whole");
+    common::foulsim_ok(&["run", file], &whole);
+    let reference = timeseries(&whole);
+    assert_eq!(reference.lines().count(), 1 + 27, "{reference}");
+    // The feed and the noise did something.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(whole.join("summary.json")).unwrap())
+            .unwrap();
+    assert!(summary["born"].as_u64().unwrap() > 0, "{summary}");
+
+    // kill -9 after a checkpoint: resume cuts the rows written after it and redoes them.
+    let killed = common::fresh_dir("resume-kill");
+    let out = killed.to_str().unwrap();
+    let mut child = spawn(&["--threads", "2", "run", file, "--out", out]);
+    wait_for_checkpoint(&killed, &mut child);
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    assert!(
+        !killed.join("summary.json").exists(),
+        "the run finished before the kill"
+    );
+    let stopped_at = timeseries(&killed).lines().count();
+    assert!(stopped_at < reference.lines().count());
+    let r = Command::new(env!("CARGO_BIN_EXE_foulsim"))
+        .args(["--threads", "1", "resume", out])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(timeseries(&killed), reference, "after kill -9 and resume");
+
+    // Ctrl-C: the run checkpoints where it is, exits with 130, and resumes.
+    let interrupted = common::fresh_dir("resume-int");
+    let out = interrupted.to_str().unwrap();
+    let mut child = spawn(&["run", file, "--out", out]);
+    wait_for_checkpoint(&interrupted, &mut child);
+    let pid = child.id().to_string();
+    assert!(Command::new("kill")
+        .args(["-INT", &pid])
+        .status()
+        .unwrap()
+        .success());
+    let status = child.wait().unwrap();
+    if !interrupted.join("summary.json").exists() {
+        assert_eq!(status.code(), Some(130), "exit status after Ctrl-C");
+        let r = Command::new(env!("CARGO_BIN_EXE_foulsim"))
+            .args(["resume", out])
+            .output()
+            .unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    }
+    assert_eq!(
+        timeseries(&interrupted),
+        reference,
+        "after Ctrl-C and resume"
+    );
+    for name in ["existence.csv", "particles.csv"] {
+        assert_eq!(
+            std::fs::read(interrupted.join(name)).unwrap(),
+            std::fs::read(whole.join(name)).unwrap(),
+            "{name}"
+        );
+    }
+}
+
+#[test]
+fn resume_without_a_checkpoint_starts_again() {
+    let dir = common::fresh_dir("resume-none");
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario =
+        foulsim::config::load_scenario("demo", &["stage.0.duration=8e-9".into()]).unwrap();
+    std::fs::write(dir.join("scenario.toml"), scenario.to_toml()).unwrap();
+    let r = Command::new(env!("CARGO_BIN_EXE_foulsim"))
+        .args(["resume", dir.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("no checkpoint"));
+    assert_eq!(timeseries(&dir).lines().count(), 2);
+}
