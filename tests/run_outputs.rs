@@ -117,21 +117,7 @@ fn validate_json_has_the_contract_fields_and_lists_scenarios() {
 #[test]
 fn run_with_particles_writes_their_outputs() {
     let dir = common::fresh_dir("run-p");
-    common::foulsim_ok(
-        &[
-            "run",
-            "clean-dm3",
-            "--set",
-            "numerics.cells_per_diameter=4",
-            "--set",
-            "stage.0.duration=2e-8",
-            "--set",
-            "output.snapshot_every=1e-8",
-            "--set",
-            "particles.initial=[{position=[3e-7,2.3e-7,2.1e-7]},{position=[3e-7,6e-7,6e-7],velocity=[0.1,0,0]}]",
-        ],
-        &dir,
-    );
+    common::foulsim_ok(common::TWO_PARTICLE_RUN, &dir);
     let csv = std::fs::read_to_string(dir.join("particles.csv")).unwrap();
     let mut lines = csv.lines();
     assert_eq!(

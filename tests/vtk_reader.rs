@@ -55,21 +55,7 @@ fn run_outputs_load_in_vtk() {
         "{python} cannot import vtk: install Debian's python3-vtk9 (.ci/run does), or point FOULSIM_VTK_PYTHON at a Python with vtk"
     );
     let dir = common::fresh_dir("vtk");
-    common::foulsim_ok(
-        &[
-            "run",
-            "clean-dm3",
-            "--set",
-            "numerics.cells_per_diameter=4",
-            "--set",
-            "stage.0.duration=2e-8",
-            "--set",
-            "output.snapshot_every=1e-8",
-            "--set",
-            "particles.initial=[{position=[3e-7,2.3e-7,2.1e-7]},{position=[3e-7,6e-7,6e-7],velocity=[0.1,0,0]}]",
-        ],
-        &dir,
-    );
+    common::foulsim_ok(common::TWO_PARTICLE_RUN, &dir);
     let out = Command::new(&python)
         .args(["-c", CHECK, dir.to_str().unwrap()])
         .output()

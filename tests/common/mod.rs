@@ -31,3 +31,17 @@ pub fn foulsim_ok(args: &[&str], dir: &Path) -> Output {
     );
     out
 }
+
+/// A short clean dm = 3d run at d/4 (64 × 32 × 32) with two particles and two snapshots.
+pub const TWO_PARTICLE_RUN: &[&str] = &[
+    "run",
+    "clean-dm3",
+    "--set",
+    "numerics.cells_per_diameter=4",
+    "--set",
+    "stage.0.duration=2e-8",
+    "--set",
+    "output.snapshot_every=1e-8",
+    "--set",
+    "particles.initial=[{position=[3e-7,2.3e-7,2.1e-7]},{position=[3e-7,6e-7,6e-7],velocity=[0.1,0,0]}]",
+];
