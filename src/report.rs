@@ -1,6 +1,7 @@
 //! What a finished run reports, computed from its files so that `foulsim report DIR` and
 //! the run itself give the same: `summary.json` (the stage analysis from
-//! `timeseries.csv`, the counts from its last row) and the PNG plots of `plots/` (J vs V,
+//! `timeseries.csv`, the counts from its last row), `rt_curvature.csv` (the smoothed Rt''
+//! with its standard error, per row of each stage after the start-up) and the PNG plots of `plots/` (J vs V,
 //! Rt vs t, J/J0 per stage, existence profiles, and a side view of the particles at each
 //! snapshot).
 
@@ -41,6 +42,9 @@ pub struct StageSummary {
     pub sign_changes: Vec<(f64, String)>,
     /// The smoothing window of Rt'', s.
     pub smoothing_window: f64,
+    /// The cubic fit that decides the mode: Rt'' and its error at the tested span's ends,
+    /// and its zero.
+    pub cubic: Option<crate::diagnostics::fouling::CubicShape>,
 }
 
 /// `summary.json`.
@@ -121,7 +125,26 @@ pub fn finish(dir: &Path, mut summary: Summary) -> anyhow::Result<Summary> {
     } else {
         0.2e-6
     };
-    summary.stages = stage_summaries(&scenario, &rows, tmp0, mu, settle);
+    let (stages, curvature) = stage_summaries(&scenario, &rows, tmp0, mu, settle);
+    summary.stages = stages;
+    let mut w = csv::Writer::from_path(dir.join("rt_curvature.csv"))?;
+    w.write_record([
+        "t",
+        "stage",
+        "resistance_mean",
+        "rt_second_derivative",
+        "error",
+    ])?;
+    for (t, stage, rt, d2, e) in &curvature {
+        w.write_record([
+            format!("{t:.6e}"),
+            stage.clone(),
+            format!("{rt:.9e}"),
+            format!("{d2:.6e}"),
+            format!("{e:.6e}"),
+        ])?;
+    }
+    w.flush()?;
     if let Some(last) = rows.last() {
         summary.flux_final = last.flux;
         summary.passed = last.passed;
@@ -175,6 +198,9 @@ fn read_scenario(dir: &Path) -> anyhow::Result<Scenario> {
     Ok(parse_scenario(&text, &[])?)
 }
 
+/// (t, stage, Rt, smoothed Rt'', its standard error): a row of `rt_curvature.csv`.
+type CurvatureRow = (f64, String, f64, f64, f64);
+
 /// The stage analysis of diagnostics::fouling on Rt = ΔP/(μ J̄), J̄ the interval mean.
 fn stage_summaries(
     s: &Scenario,
@@ -182,8 +208,9 @@ fn stage_summaries(
     tmp0: f64,
     mu: f64,
     settle: f64,
-) -> Vec<StageSummary> {
+) -> (Vec<StageSummary>, Vec<CurvatureRow>) {
     let mut out = Vec::new();
+    let mut curvature = Vec::new();
     let mut start = 0;
     for stage in &s.stage {
         let n = rows[start..]
@@ -228,9 +255,13 @@ fn stage_summaries(
             inflection_time: shape.inflection_time,
             sign_changes: shape.sign_changes,
             smoothing_window: window,
+            cubic: shape.cubic,
         });
+        for ((ti, ri), c) in t.iter().zip(&rt).zip(&shape.second_derivative) {
+            curvature.push((*ti, stage.name.clone(), *ri, c.value, c.error));
+        }
     }
-    out
+    (out, curvature)
 }
 
 /// Named curves: (label, points).

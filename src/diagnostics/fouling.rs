@@ -1,17 +1,31 @@
 //! The fouling mode from the shape of Rt(t) (paper §3, Figs. 4 and 15; DESIGN.md §5).
 //!
-//! Within a stage, Rt'' is the second derivative of a local quadratic least-squares fit of
-//! Rt(t) over a centred window of [`smoothing_window`] (a Savitzky–Golay filter that also
-//! takes unequal spacing and the stage's ends). The rule:
-//! - Rt'' > 0 first (resistance accelerating: pores filling, the open area closing), then a
-//!   sign change to Rt'' < 0 (the cake's resistance growing ever slower as the flux falls):
-//!   **"pore filling then cake"**, and the inflection time is that first + → − change;
-//! - Rt'' < 0 from the start (a cake from the start): **"cake"**; no inflection;
-//! - Rt'' > 0 throughout: **"pore filling"** (the cake has not begun);
-//! - a stage at pressure factor ≤ 0 (a backwash): **"backwash"**.
+//! Within a stage two fits of Rt(t) are made, after the flow's start-up and without the
+//! first and last half-windows:
 //!
-//! The first and last half-windows of a stage are left out of the sign test: there the fit
-//! is one-sided and follows the start-up transient.
+//! - the **smoothed second derivative**: a local quadratic least-squares fit over a centred
+//!   window of [`smoothing_window`] (a Savitzky–Golay filter that also takes unequal
+//!   spacing), with its standard error from the residuals. Its sign changes between
+//!   samples significant at [`SIGNIFICANCE`] standard errors are listed (`sign_changes`),
+//!   dated where Rt'' crosses zero. They show the local structure, noise included: a
+//!   particle entering or leaving a pore moves Rt by a few % within one window.
+//! - the **mode**, from one cubic least-squares fit over the whole tested span, whose Rt''
+//!   is linear in t: its signs at the span's two ends, each counted only when beyond
+//!   [`SIGNIFICANCE`] standard errors (from the fit's covariance), decide
+//!   - positive, then negative: **"pore filling then cake"** (resistance first
+//!     accelerating as pores close, then growing ever slower as the cake's flux falls:
+//!     the S shape of the paper's Fig. 4), the inflection time where the cubic's
+//!     Rt'' = 0;
+//!   - negative at the start (or insignificant, then negative): **"cake"**,
+//!     concave-down, no inflection;
+//!   - positive at the start and not significantly negative at the end (or
+//!     insignificant, then positive): **"pore filling"**;
+//!   - neither end significant: **"undetermined (Rt'' within its noise)"**;
+//!   - a stage at pressure factor ≤ 0 (a backwash): **"backwash"**.
+//!
+//! The cubic uses every sample, so noise that flips a local fit's sign leaves it alone; a
+//! white-noise Rt is "undetermined" (test), a logistic S "pore filling then cake" at its
+//! midpoint, √t "cake".
 
 use serde::{Deserialize, Serialize};
 
@@ -21,21 +35,33 @@ pub fn smoothing_window(duration: f64, every: f64) -> f64 {
     (0.1 * duration).max(7.0 * every)
 }
 
-/// Second derivative at each sample of a local quadratic fit over ±window/2.
-pub fn smoothed_second_derivative(t: &[f64], y: &[f64], window: f64) -> Vec<f64> {
+/// Rt'' at one sample and its standard error.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Curvature {
+    pub value: f64,
+    /// From the fit's residuals, σ² (M⁻¹)₂₂ with σ² = RSS/(n − 3): it takes the residuals
+    /// as independent, which neighbouring rows are not quite, so it is a lower bound.
+    pub error: f64,
+}
+
+/// Second derivative, with its standard error, at each sample of a local quadratic fit
+/// over ±window/2 (NaN where the window holds fewer than 5 samples).
+pub fn smoothed_second_derivative(t: &[f64], y: &[f64], window: f64) -> Vec<Curvature> {
     let n = t.len();
+    let nan = Curvature {
+        value: f64::NAN,
+        error: f64::NAN,
+    };
     (0..n)
         .map(|i| {
             // Normal equations of y ≈ c0 + c1 s + c2 s², s = (t − t_i)/window.
             let mut m = [[0.0f64; 3]; 3];
             let mut b = [0.0f64; 3];
-            let mut count = 0;
-            for k in 0..n {
+            let inside: Vec<usize> = (0..n)
+                .filter(|&k| ((t[k] - t[i]) / window).abs() <= 0.5)
+                .collect();
+            for &k in &inside {
                 let s = (t[k] - t[i]) / window;
-                if s.abs() > 0.5 {
-                    continue;
-                }
-                count += 1;
                 let pow = [1.0, s, s * s];
                 for r in 0..3 {
                     for c in 0..3 {
@@ -44,34 +70,122 @@ pub fn smoothed_second_derivative(t: &[f64], y: &[f64], window: f64) -> Vec<f64>
                     b[r] += pow[r] * y[k];
                 }
             }
-            if count < 4 {
-                return f64::NAN;
+            if inside.len() < 5 {
+                return nan;
             }
-            solve3(m, b).map_or(f64::NAN, |c| 2.0 * c[2] / (window * window))
+            let (Some(c), Some(inv)) = (solve3(m, b), solve3(m, [0.0, 0.0, 1.0])) else {
+                return nan;
+            };
+            let rss: f64 = inside
+                .iter()
+                .map(|&k| {
+                    let s = (t[k] - t[i]) / window;
+                    let r = y[k] - (c[0] + c[1] * s + c[2] * s * s);
+                    r * r
+                })
+                .sum();
+            let var_c2 = rss / (inside.len() - 3) as f64 * inv[2];
+            let scale = 2.0 / (window * window);
+            Curvature {
+                value: scale * c[2],
+                error: scale * var_c2.max(0.0).sqrt(),
+            }
         })
         .collect()
 }
 
-fn solve3(mut m: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
-    for col in 0..3 {
-        let piv = (col..3).max_by(|&i, &j| m[i][col].abs().total_cmp(&m[j][col].abs()))?;
+fn solve3(m: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
+    let x = solve(m.iter().map(|r| r.to_vec()).collect(), b.to_vec())?;
+    Some([x[0], x[1], x[2]])
+}
+
+/// Gaussian elimination with partial pivoting.
+fn solve(mut m: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
+    let n = b.len();
+    for col in 0..n {
+        let piv = (col..n).max_by(|&i, &j| m[i][col].abs().total_cmp(&m[j][col].abs()))?;
         if m[piv][col].abs() < 1e-300 {
             return None;
         }
         m.swap(col, piv);
         b.swap(col, piv);
-        let pivot_row = m[col];
-        for r in 0..3 {
+        let pivot_row = m[col].clone();
+        for r in 0..n {
             if r != col {
                 let f = m[r][col] / pivot_row[col];
-                for (x, p) in m[r].iter_mut().zip(pivot_row) {
+                for (x, p) in m[r].iter_mut().zip(&pivot_row) {
                     *x -= f * p;
                 }
                 b[r] -= f * b[col];
             }
         }
     }
-    Some([b[0] / m[0][0], b[1] / m[1][1], b[2] / m[2][2]])
+    Some((0..n).map(|i| b[i] / m[i][i]).collect())
+}
+
+/// A cubic least-squares fit of y(t) over the whole span: Rt'' = 2c + 6d t is linear in
+/// t, so its sign at the two ends and its zero tell the shape; with the standard errors
+/// of Rt'' at both ends from the fit's covariance.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CubicShape {
+    pub start: Curvature,
+    pub end: Curvature,
+    /// Where Rt'' = 0, if inside the span, s.
+    pub zero: Option<f64>,
+}
+
+pub fn cubic_shape(t: &[f64], y: &[f64]) -> Option<CubicShape> {
+    let n = t.len();
+    if n < 6 {
+        return None;
+    }
+    let (t0, t1) = (t[0], t[n - 1]);
+    let (mid, half) = (0.5 * (t0 + t1), 0.5 * (t1 - t0));
+    let mut m = vec![vec![0.0; 4]; 4];
+    let mut b = vec![0.0; 4];
+    for (&ti, &yi) in t.iter().zip(y) {
+        let s = (ti - mid) / half;
+        let pow = [1.0, s, s * s, s * s * s];
+        for r in 0..4 {
+            for c in 0..4 {
+                m[r][c] += pow[r] * pow[c];
+            }
+            b[r] += pow[r] * yi;
+        }
+    }
+    let c = solve(m.clone(), b)?;
+    let rss: f64 = t
+        .iter()
+        .zip(y)
+        .map(|(&ti, &yi)| {
+            let s = (ti - mid) / half;
+            let r = yi - (c[0] + c[1] * s + c[2] * s * s + c[3] * s * s * s);
+            r * r
+        })
+        .sum();
+    let sigma2 = rss / (n - 4) as f64;
+    // Covariance of (c2, c3): σ² times the inverse's lower-right block.
+    let e2 = solve(m.clone(), vec![0.0, 0.0, 1.0, 0.0])?;
+    let e3 = solve(m, vec![0.0, 0.0, 0.0, 1.0])?;
+    let (v22, v23, v33) = (sigma2 * e2[2], sigma2 * e2[3], sigma2 * e3[3]);
+    let scale = 1.0 / (half * half);
+    // y'' at s: (2 c2 + 6 c3 s) / half².
+    let at = |s: f64| Curvature {
+        value: scale * (2.0 * c[2] + 6.0 * c[3] * s),
+        error: scale
+            * (4.0 * v22 + 24.0 * s * v23 + 36.0 * s * s * v33)
+                .max(0.0)
+                .sqrt(),
+    };
+    let zero = (c[3] != 0.0)
+        .then(|| -c[2] / (3.0 * c[3]))
+        .filter(|s| s.abs() < 1.0)
+        .map(|s| mid + s * half);
+    Some(CubicShape {
+        start: at(-1.0),
+        end: at(1.0),
+        zero,
+    })
 }
 
 /// What the shape of one stage's Rt(t) says.
@@ -80,65 +194,109 @@ pub struct StageShape {
     pub mode: String,
     /// Time of the first + → − change of Rt'' (s), if any.
     pub inflection_time: Option<f64>,
-    /// Every sign change of Rt'' inside the tested span: (time, "+-" or "-+").
+    /// Every change between significant signs of Rt'' inside the tested span: (time,
+    /// "+-" or "-+"), the time where Rt'' crosses zero between the two.
     pub sign_changes: Vec<(f64, String)>,
-    /// Rt'' at each sample, 1/(m s²) (NaN where the window holds too few samples).
-    pub second_derivative: Vec<f64>,
+    /// Rt'' and its standard error at each sample, 1/(m s²).
+    pub second_derivative: Vec<Curvature>,
+    /// The cubic fit that decides the mode.
+    pub cubic: Option<CubicShape>,
 }
+
+/// A sign of Rt'' counts where it lies more than this many standard errors from zero (3: the
+/// errors take the residuals as independent, a lower bound for correlated noise).
+pub const SIGNIFICANCE: f64 = 3.0;
 
 /// Classifies one stage from its samples (t, Rt).
 pub fn classify(t: &[f64], rt: &[f64], window: f64, pressure_factor: f64) -> StageShape {
     let d2 = smoothed_second_derivative(t, rt, window);
-    let (Some(&t0), Some(&t1)) = (t.first(), t.last()) else {
-        return StageShape {
-            mode: "none".into(),
-            inflection_time: None,
-            sign_changes: Vec::new(),
-            second_derivative: d2,
-        };
+    let mut shape = StageShape {
+        mode: String::new(),
+        inflection_time: None,
+        sign_changes: Vec::new(),
+        second_derivative: d2.clone(),
+        cubic: None,
     };
-    let tested: Vec<(f64, f64)> = t
+    let (Some(&t0), Some(&t1)) = (t.first(), t.last()) else {
+        shape.mode = "none".into();
+        return shape;
+    };
+    if pressure_factor <= 0.0 {
+        shape.mode = "backwash".into();
+        return shape;
+    }
+    // (t, Rt'') inside the tested span, and the significant signs among them.
+    let tested: Vec<(f64, f64, f64)> = t
         .iter()
         .zip(&d2)
-        .filter(|(&ti, v)| v.is_finite() && ti >= t0 + 0.5 * window && ti <= t1 - 0.5 * window)
-        .map(|(&ti, &v)| (ti, v))
+        .filter(|(&ti, c)| {
+            c.value.is_finite() && ti >= t0 + 0.5 * window && ti <= t1 - 0.5 * window
+        })
+        .map(|(&ti, c)| (ti, c.value, c.error))
         .collect();
-    let mut sign_changes = Vec::new();
-    for w in tested.windows(2) {
-        let (a, b) = (w[0].1, w[1].1);
-        if a > 0.0 && b <= 0.0 {
-            sign_changes.push((w[1].0, "+-".to_string()));
-        } else if a <= 0.0 && b > 0.0 {
-            sign_changes.push((w[1].0, "-+".to_string()));
-        }
+    if tested.is_empty() {
+        shape.mode = "undetermined (stage shorter than the smoothing window)".into();
+        return shape;
     }
-    let inflection_time = sign_changes
+    // Sign changes of the local Rt'' between samples significant at SIGNIFICANCE σ.
+    let significant: Vec<(usize, bool)> = tested
         .iter()
-        .find(|(_, s)| s == "+-")
-        .map(|(t, _)| *t);
-    let mode = if pressure_factor <= 0.0 {
-        "backwash"
-    } else if tested.is_empty() {
-        "undetermined (stage shorter than the smoothing window)"
-    } else if tested[0].1 > 0.0 {
-        if inflection_time.is_some() {
-            "pore filling then cake"
-        } else {
-            "pore filling"
+        .enumerate()
+        .filter(|(_, (_, v, e))| v.abs() > SIGNIFICANCE * e)
+        .map(|(k, (_, v, _))| (k, *v > 0.0))
+        .collect();
+    for w in significant.windows(2) {
+        let ((ka, pa), (kb, pb)) = (w[0], w[1]);
+        if pa == pb {
+            continue;
         }
-    } else {
-        "cake"
-    };
-    StageShape {
-        mode: mode.into(),
-        inflection_time: if mode == "pore filling then cake" {
-            inflection_time
+        let crossing = (ka..kb)
+            .find(|&k| (tested[k].1 > 0.0) != (tested[k + 1].1 > 0.0))
+            .unwrap_or(ka);
+        let (ta, va) = (tested[crossing].0, tested[crossing].1);
+        let (tb, vb) = (tested[crossing + 1].0, tested[crossing + 1].1);
+        let tz = if va != vb {
+            ta + (tb - ta) * va / (va - vb)
         } else {
-            None
-        },
-        sign_changes,
-        second_derivative: d2,
+            ta
+        };
+        shape
+            .sign_changes
+            .push((tz, if pa { "+-" } else { "-+" }.to_string()));
     }
+    // The mode from the cubic over the tested span.
+    let (ts, ys): (Vec<f64>, Vec<f64>) = t
+        .iter()
+        .zip(rt)
+        .filter(|(&ti, _)| ti >= t0 + 0.5 * window && ti <= t1 - 0.5 * window)
+        .map(|(&a, &b)| (a, b))
+        .unzip();
+    let Some(cubic) = cubic_shape(&ts, &ys) else {
+        shape.mode = "undetermined (too few samples)".into();
+        return shape;
+    };
+    let sign = |c: Curvature| -> i32 {
+        if c.value > SIGNIFICANCE * c.error {
+            1
+        } else if c.value < -SIGNIFICANCE * c.error {
+            -1
+        } else {
+            0
+        }
+    };
+    shape.cubic = Some(cubic);
+    let (a, b) = (sign(cubic.start), sign(cubic.end));
+    shape.mode = match (a, b) {
+        (1, -1) => "pore filling then cake",
+        (1, _) | (0, 1) => "pore filling",
+        (-1, _) | (0, -1) => "cake",
+        _ => "undetermined (Rt'' within its noise)",
+    }
+    .into();
+    if (a, b) == (1, -1) {
+        shape.inflection_time = cubic.zero;
+    }
+    shape
 }
 
 #[cfg(test)]
@@ -150,8 +308,9 @@ mod tests {
     fn second_derivative_of_a_parabola_is_exact() {
         let t: Vec<f64> = (0..50).map(|i| i as f64 * 0.1).collect();
         let y: Vec<f64> = t.iter().map(|t| 3.0 * t * t - t + 2.0).collect();
-        for v in smoothed_second_derivative(&t, &y, 1.0) {
-            assert_relative_eq!(v, 6.0, max_relative = 1e-9);
+        for c in smoothed_second_derivative(&t, &y, 1.0) {
+            assert_relative_eq!(c.value, 6.0, max_relative = 1e-9);
+            assert!(c.error < 1e-6, "{c:?}");
         }
     }
 
@@ -173,5 +332,24 @@ mod tests {
         assert_eq!(r.mode, "cake");
         assert_eq!(r.inflection_time, None);
         assert_eq!(classify(&t, &c, 2e-6, -8.0).mode, "backwash");
+    }
+
+    #[test]
+    fn noise_alone_is_undetermined_not_an_inflection() {
+        // A flat Rt with ±1 % pseudo-random scatter: no significant curvature.
+        let t: Vec<f64> = (0..100).map(|i| i as f64 * 0.05e-6).collect();
+        let mut x = 12345u64;
+        let y: Vec<f64> = t
+            .iter()
+            .map(|_| {
+                x = x
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                1.0 + 0.02 * ((x >> 11) as f64 / (1u64 << 53) as f64 - 0.5)
+            })
+            .collect();
+        let r = classify(&t, &y, 0.5e-6, 1.0);
+        assert!(r.mode.starts_with("undetermined"), "{r:?}");
+        assert_eq!(r.inflection_time, None);
     }
 }
