@@ -13,9 +13,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{parse_scenario, Scenario};
 use crate::diagnostics::fouling::{classify, smoothing_window};
+use crate::diagnostics::regions::region_counts;
 use crate::geometry::MembraneGeometry;
 use crate::output::plot::{line_plot, particle_picture, Series};
 use crate::output::timeseries::{self, Row};
+use crate::particles::Particle;
 
 /// Per-stage figures of `summary.json`.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
@@ -92,10 +94,12 @@ pub struct Summary {
     /// Particles removed at the permeate end (passed) and at the feed end (washed away).
     pub passed: usize,
     pub washed_away: usize,
-    /// Particles retained at the end: in the pores plus the feed-side deposit.
+    /// Particles retained at the end: in the pores, the feed-side deposit and the exit
+    /// deposit (attached on the permeate face).
     pub deposited: usize,
     pub in_pores: usize,
     pub feed_side_deposit: usize,
+    pub exit_deposit: usize,
     /// Suspended on the feed side and on the permeate side at the end.
     pub in_feed: usize,
     pub on_permeate_side: usize,
@@ -146,13 +150,23 @@ pub fn finish(dir: &Path, mut summary: Summary) -> anyhow::Result<Summary> {
     }
     w.flush()?;
     if let Some(last) = rows.last() {
+        // The end counts from the particles themselves where their rows are at hand (the
+        // same rule as the run's; older runs' time series lack `exit_deposit`).
+        let counts = final_particles(dir, &scenario)?
+            .map(|ps| region_counts(&ps, &MembraneGeometry::from_scenario(&scenario)))
+            .unwrap_or(last.counts);
+        let last = &Row {
+            counts,
+            ..last.clone()
+        };
         summary.flux_final = last.flux;
         summary.passed = last.passed;
         summary.washed_away = last.washed_away;
         summary.born = last.born;
         summary.in_pores = last.counts.pore;
         summary.feed_side_deposit = last.counts.deposit;
-        summary.deposited = last.counts.pore + last.counts.deposit;
+        summary.exit_deposit = last.counts.exit_deposit;
+        summary.deposited = last.counts.pore + last.counts.deposit + last.counts.exit_deposit;
         summary.in_feed = last.counts.feed;
         summary.on_permeate_side = last.counts.permeate;
         let reached = summary.passed + summary.deposited;
@@ -171,6 +185,32 @@ pub fn finish(dir: &Path, mut summary: Summary) -> anyhow::Result<Summary> {
     std::fs::write(dir.join("summary.json"), text)?;
     draw(dir, &scenario, &rows, &summary)?;
     Ok(summary)
+}
+
+/// The particles of the last frame of `particles.csv` (None without particles).
+fn final_particles(dir: &Path, s: &Scenario) -> anyhow::Result<Option<Vec<Particle>>> {
+    let path = dir.join("particles.csv");
+    if !path.exists() {
+        return Ok(None);
+    }
+    let mut rd = csv::Reader::from_path(&path)?;
+    let mut frame: (f64, Vec<Particle>) = (f64::NAN, Vec::new());
+    for rec in rd.records() {
+        let rec = rec?;
+        let t: f64 = rec[0].parse()?;
+        if t != frame.0 {
+            frame = (t, Vec::new());
+        }
+        let v = |k: usize| -> anyhow::Result<f64> { Ok(rec[k].parse()?) };
+        frame.1.push(Particle::new(
+            rec[1].parse()?,
+            0.5 * s.particles.diameter,
+            s.particles.density,
+            [v(2)?, v(3)?, v(4)?],
+            [v(5)?, v(6)?, v(7)?],
+        ));
+    }
+    Ok(frame.0.is_finite().then_some(frame.1))
 }
 
 /// `foulsim report DIR`: summary and plots again from the files.

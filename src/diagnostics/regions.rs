@@ -1,10 +1,12 @@
-//! Particle counts by region (DESIGN.md §5). With the membrane's faces at x0 (feed) and x1
-//! (permeate), a particle whose centre lies
-//! - at x > x1 is on the permeate side;
+//! Particle counts by region (DESIGN.md §5). A particle is *attached* when it lies within
+//! [`ATTACHED_GAP`] of the membrane's surface, or of a particle that is attached (a chain
+//! of near-contacts to the membrane or to a particle in a pore, found by a breadth-first
+//! search). With the membrane's faces at x0 (feed) and x1 (permeate), a particle whose
+//! centre lies
 //! - at x0 ≤ x ≤ x1 is in a pore;
-//! - at x < x0 is in the feed-side deposit when it is attached: within [`ATTACHED_GAP`] of
-//!   the membrane's surface, or of a particle that is attached (a chain of near-contacts
-//!   to the membrane, found by a breadth-first search); otherwise it is in the feed.
+//! - at x < x0 is in the feed-side deposit when attached, otherwise in the feed;
+//! - at x > x1 is in the exit deposit (on the permeate face, around the pore exits) when
+//!   attached, otherwise on the permeate side (suspended, on its way out).
 
 use serde::{Deserialize, Serialize};
 
@@ -24,6 +26,7 @@ pub struct RegionCounts {
     pub deposit: usize,
     pub pore: usize,
     pub permeate: usize,
+    pub exit_deposit: usize,
 }
 
 /// Counts the particles by region.
@@ -35,7 +38,8 @@ pub fn region_counts(particles: &[Particle], membrane: &MembraneGeometry) -> Reg
         // Pore particles seed the search too: a plug in a pore holds the feed-side
         // particles that rest on it.
         let gap = -membrane.signed_distance(p.position) - p.radius;
-        if gap < ATTACHED_GAP || p.position[0] >= membrane.x0 {
+        let in_pore = (membrane.x0..=membrane.x1).contains(&p.position[0]);
+        if gap < ATTACHED_GAP || in_pore {
             attached[i] = true;
             queue.push(i);
         }
@@ -58,7 +62,11 @@ pub fn region_counts(particles: &[Particle], membrane: &MembraneGeometry) -> Reg
     for (p, &att) in particles.iter().zip(&attached) {
         let x = p.position[0];
         if x > membrane.x1 {
-            c.permeate += 1;
+            if att {
+                c.exit_deposit += 1;
+            } else {
+                c.permeate += 1;
+            }
         } else if x >= membrane.x0 {
             c.pore += 1;
         } else if att {
@@ -83,8 +91,9 @@ mod tests {
             at(600e-9 - a - 1e-9, 0.0),       // on the face, off the pores
             at(600e-9 - 3.0 * a - 3e-9, 0.0), // resting on it
             at(300e-9, 0.0),                  // free
-            at(800e-9, 200e-9),               // in a pore
+            at(800e-9, 200e-9),               // in the slab
             at(1200e-9, 200e-9),              // permeate
+            at(1000e-9 + a + 2e-9, 0.0),      // on the permeate face
         ];
         let c = region_counts(&ps, &m);
         assert_eq!(
@@ -93,7 +102,8 @@ mod tests {
                 feed: 1,
                 deposit: 2,
                 pore: 1,
-                permeate: 1
+                permeate: 1,
+                exit_deposit: 1
             }
         );
     }

@@ -4,8 +4,8 @@
 //! Eq. 16), `j_over_j0` (J over the clean J0), `re_p`, `divergence`, then `flux_mean` (J
 //! averaged over every step of the interval: with thermal fluctuations the instantaneous J
 //! is noisy), `resistance_mean` (ΔP/(μ flux_mean)), the particle counts `feed`, `deposit`,
-//! `pore`, `permeate` (diagnostics::regions), and the running totals `passed`,
-//! `washed_away`, `born`.
+//! `pore`, `permeate` (diagnostics::regions), the running totals `passed`,
+//! `washed_away`, `born`, and the count `exit_deposit` (attached on the permeate face).
 
 use std::io::Write;
 use std::path::Path;
@@ -55,6 +55,7 @@ pub fn header(pores: usize) -> Vec<String> {
             "passed",
             "washed_away",
             "born",
+            "exit_deposit",
         ]
         .map(String::from),
     );
@@ -89,6 +90,7 @@ pub fn write_row<W: Write>(w: &mut csv::Writer<W>, r: &Row) -> csv::Result<()> {
         .map(|n| n.to_string()),
     );
     rec.push(r.born.to_string());
+    rec.push(c.exit_deposit.to_string());
     w.write_record(rec)
 }
 
@@ -146,6 +148,7 @@ pub fn read(path: &Path) -> anyhow::Result<Vec<Row>> {
                 deposit: n("deposit")?,
                 pore: n("pore")?,
                 permeate: n("permeate")?,
+                exit_deposit: n("exit_deposit")?,
             },
             passed: n("passed")?,
             washed_away: n("washed_away")?,
