@@ -379,7 +379,7 @@ fn drive(
     let nu = model.setup.scales.nu;
     let xi = model.setup.interface_width();
     let total_steps: u64 = sc.stage.iter().map(|s| steps_of(s.duration, dt)).sum();
-    let mut progress = Progress::new(total_steps, sc.total_duration());
+    let mut progress = Progress::new(total_steps, sc.total_duration(), model.steps);
     let output_every = steps_of(sc.output.every, dt);
     let snapshot_every = steps_of(sc.output.snapshot_every, dt);
     let checkpoint_every = steps_of(sc.output.checkpoint_every, dt);

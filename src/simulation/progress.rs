@@ -13,14 +13,17 @@ pub struct Progress {
     bar: Option<ProgressBar>,
     total_steps: u64,
     total_time: f64,
+    /// The step this process began at (a resumed run's checkpoint), for the ETA.
+    first_step: u64,
     started: Instant,
     last_log: Instant,
 }
 
 impl Progress {
-    pub fn new(total_steps: u64, total_time: f64) -> Self {
+    /// A run of `total_steps` steps (`total_time` s) of which `first_step` are done.
+    pub fn new(total_steps: u64, total_time: f64, first_step: u64) -> Self {
         let bar = std::io::stderr().is_terminal().then(|| {
-            let bar = ProgressBar::new(total_steps);
+            let bar = ProgressBar::new(total_steps).with_position(first_step);
             bar.set_style(
                 ProgressStyle::with_template(
                     "{bar:30} {pos}/{len} steps  {msg}  [{elapsed_precise} < ETA {eta_precise}]",
@@ -34,6 +37,7 @@ impl Progress {
             bar,
             total_steps,
             total_time,
+            first_step,
             started: now,
             last_log: now,
         }
@@ -58,7 +62,8 @@ impl Progress {
                 if self.last_log.elapsed() >= LOG_INTERVAL {
                     self.last_log = Instant::now();
                     let elapsed = self.started.elapsed().as_secs_f64();
-                    let eta = elapsed * (self.total_steps - step) as f64 / step.max(1) as f64;
+                    let done = step.saturating_sub(self.first_step).max(1);
+                    let eta = elapsed * self.total_steps.saturating_sub(step) as f64 / done as f64;
                     eprintln!(
                         "step {step}/{}  {}  elapsed {:.0} s, ETA {:.0} s",
                         self.total_steps,
