@@ -5,7 +5,7 @@
 pub const BUILTINS: &[(&str, &str, &str)] = &[
     (
         "demo",
-        "default: the paper's dm = 3d filtration made small (d/4, one pore, 5 µs; minutes)",
+        "default: the paper's dm = 3d filtration made small (d/4, one pore, 4 µs; ~2 min)",
         include_str!("../../scenarios/demo.toml"),
     ),
     (
