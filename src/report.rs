@@ -44,9 +44,9 @@ pub struct StageSummary {
     pub sign_changes: Vec<(f64, String)>,
     /// The smoothing window of Rt'', s.
     pub smoothing_window: f64,
-    /// The cubic fit that decides the mode: Rt'' and its error at the tested span's ends,
-    /// and its zero.
-    pub cubic: Option<crate::diagnostics::fouling::CubicShape>,
+    /// The fits that decide the mode: the mean Rt'' of each half of the tested span and
+    /// its standard error.
+    pub halves: Option<crate::diagnostics::fouling::HalvesShape>,
 }
 
 /// `summary.json`.
@@ -295,7 +295,7 @@ fn stage_summaries(
             inflection_time: shape.inflection_time,
             sign_changes: shape.sign_changes,
             smoothing_window: window,
-            cubic: shape.cubic,
+            halves: shape.halves,
         });
         for ((ti, ri), c) in t.iter().zip(&rt).zip(&shape.second_derivative) {
             curvature.push((*ti, stage.name.clone(), *ri, c.value, c.error));

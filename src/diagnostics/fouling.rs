@@ -9,23 +9,27 @@
 //!   samples significant at [`SIGNIFICANCE`] standard errors are listed (`sign_changes`),
 //!   dated where Rt'' crosses zero. They show the local structure, noise included: a
 //!   particle entering or leaving a pore moves Rt by a few % within one window.
-//! - the **mode**, from one cubic least-squares fit over the whole tested span, whose Rt''
-//!   is linear in t: its signs at the span's two ends, each counted only when beyond
-//!   [`SIGNIFICANCE`] standard errors (from the fit's covariance), decide
+//! - the **mode**, from one quadratic least-squares fit over each half of the tested span
+//!   (the mean curvature of each half), each sign counted only when beyond
+//!   [`SIGNIFICANCE`] standard errors (from the fit's residuals and covariance):
 //!   - positive, then negative: **"pore filling then cake"** (resistance first
 //!     accelerating as pores close, then growing ever slower as the cake's flux falls:
-//!     the S shape of the paper's Fig. 4), the inflection time where the cubic's
-//!     Rt'' = 0;
-//!   - negative at the start (or insignificant, then negative): **"cake"**,
-//!     concave-down, no inflection;
-//!   - positive at the start and not significantly negative at the end (or
-//!     insignificant, then positive): **"pore filling"**;
-//!   - neither end significant: **"undetermined (Rt'' within its noise)"**;
+//!     the S shape of the paper's Fig. 4); the inflection time is the local curve's first
+//!     change from positive to negative between the halves' centres (else where the two
+//!     halves' curvatures interpolate to zero);
+//!   - negative in the first half, and not positive in the second: **"cake"**,
+//!     concave-down from the start, no inflection;
+//!   - positive in the first half, and not negative in the second: **"pore filling"**;
+//!   - the first half insignificant: **"undetermined (Rt'' at the start within its
+//!     noise)"** (the mode is how fouling begins); negative then positive:
+//!     "undetermined (concave-down, then concave-up)";
 //!   - a stage at pressure factor ≤ 0 (a backwash): **"backwash"**.
 //!
-//! The cubic uses every sample, so noise that flips a local fit's sign leaves it alone; a
-//! white-noise Rt is "undetermined" (test), a logistic S "pore filling then cake" at its
-//! midpoint, √t "cake".
+//! Each half's fit uses all its samples, so noise that flips a local fit's sign leaves it
+//! alone: a white-noise Rt is "undetermined" (test), a logistic S "pore filling then cake"
+//! at its midpoint, the cake law Rt ∝ √(1 + t/τ) "cake". (A single cubic over the span,
+//! tried first, calls the cake law concave-up at the end: its linear Rt'' cannot follow
+//! the curvature's t^(−3/2) decay.)
 
 use serde::{Deserialize, Serialize};
 
@@ -123,68 +127,59 @@ fn solve(mut m: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
     Some((0..n).map(|i| b[i] / m[i][i]).collect())
 }
 
-/// A cubic least-squares fit of y(t) over the whole span: Rt'' = 2c + 6d t is linear in
-/// t, so its sign at the two ends and its zero tell the shape; with the standard errors
-/// of Rt'' at both ends from the fit's covariance.
+/// The mean curvature of each half of the tested span: a quadratic least-squares fit
+/// over each half, Rt'' = 2 c2 with its standard error from the fit's residuals and
+/// covariance.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct CubicShape {
-    pub start: Curvature,
-    pub end: Curvature,
-    /// Where Rt'' = 0, if inside the span, s.
-    pub zero: Option<f64>,
+pub struct HalvesShape {
+    pub first: Curvature,
+    pub second: Curvature,
 }
 
-pub fn cubic_shape(t: &[f64], y: &[f64]) -> Option<CubicShape> {
+/// Rt'' of a quadratic least-squares fit over the samples, with its standard error.
+pub fn quadratic_curvature(t: &[f64], y: &[f64]) -> Option<Curvature> {
     let n = t.len();
-    if n < 6 {
+    if n < 5 {
         return None;
     }
     let (t0, t1) = (t[0], t[n - 1]);
     let (mid, half) = (0.5 * (t0 + t1), 0.5 * (t1 - t0));
-    let mut m = vec![vec![0.0; 4]; 4];
-    let mut b = vec![0.0; 4];
+    let mut m = vec![vec![0.0; 3]; 3];
+    let mut b = vec![0.0; 3];
     for (&ti, &yi) in t.iter().zip(y) {
         let s = (ti - mid) / half;
-        let pow = [1.0, s, s * s, s * s * s];
-        for r in 0..4 {
-            for c in 0..4 {
+        let pow = [1.0, s, s * s];
+        for r in 0..3 {
+            for c in 0..3 {
                 m[r][c] += pow[r] * pow[c];
             }
             b[r] += pow[r] * yi;
         }
     }
     let c = solve(m.clone(), b)?;
+    let inv = solve(m, vec![0.0, 0.0, 1.0])?;
     let rss: f64 = t
         .iter()
         .zip(y)
         .map(|(&ti, &yi)| {
             let s = (ti - mid) / half;
-            let r = yi - (c[0] + c[1] * s + c[2] * s * s + c[3] * s * s * s);
+            let r = yi - (c[0] + c[1] * s + c[2] * s * s);
             r * r
         })
         .sum();
-    let sigma2 = rss / (n - 4) as f64;
-    // Covariance of (c2, c3): σ² times the inverse's lower-right block.
-    let e2 = solve(m.clone(), vec![0.0, 0.0, 1.0, 0.0])?;
-    let e3 = solve(m, vec![0.0, 0.0, 0.0, 1.0])?;
-    let (v22, v23, v33) = (sigma2 * e2[2], sigma2 * e2[3], sigma2 * e3[3]);
-    let scale = 1.0 / (half * half);
-    // y'' at s: (2 c2 + 6 c3 s) / half².
-    let at = |s: f64| Curvature {
-        value: scale * (2.0 * c[2] + 6.0 * c[3] * s),
-        error: scale
-            * (4.0 * v22 + 24.0 * s * v23 + 36.0 * s * s * v33)
-                .max(0.0)
-                .sqrt(),
-    };
-    let zero = (c[3] != 0.0)
-        .then(|| -c[2] / (3.0 * c[3]))
-        .filter(|s| s.abs() < 1.0)
-        .map(|s| mid + s * half);
-    Some(CubicShape {
-        start: at(-1.0),
-        end: at(1.0),
-        zero,
+    let scale = 2.0 / (half * half);
+    Some(Curvature {
+        value: scale * c[2],
+        error: scale * (rss / (n - 3) as f64 * inv[2]).max(0.0).sqrt(),
+    })
+}
+
+/// The two halves' curvatures of the samples (None with fewer than 10).
+pub fn halves_shape(t: &[f64], y: &[f64]) -> Option<HalvesShape> {
+    let n = t.len() / 2;
+    Some(HalvesShape {
+        first: quadratic_curvature(&t[..n], &y[..n])?,
+        second: quadratic_curvature(&t[n..], &y[n..])?,
     })
 }
 
@@ -199,8 +194,8 @@ pub struct StageShape {
     pub sign_changes: Vec<(f64, String)>,
     /// Rt'' and its standard error at each sample, 1/(m s²).
     pub second_derivative: Vec<Curvature>,
-    /// The cubic fit that decides the mode.
-    pub cubic: Option<CubicShape>,
+    /// The two halves' curvatures that decide the mode.
+    pub halves: Option<HalvesShape>,
 }
 
 /// A sign of Rt'' counts where it lies more than this many standard errors from zero (3: the
@@ -215,7 +210,7 @@ pub fn classify(t: &[f64], rt: &[f64], window: f64, pressure_factor: f64) -> Sta
         inflection_time: None,
         sign_changes: Vec::new(),
         second_derivative: d2.clone(),
-        cubic: None,
+        halves: None,
     };
     let (Some(&t0), Some(&t1)) = (t.first(), t.last()) else {
         shape.mode = "none".into();
@@ -264,14 +259,14 @@ pub fn classify(t: &[f64], rt: &[f64], window: f64, pressure_factor: f64) -> Sta
             .sign_changes
             .push((tz, if pa { "+-" } else { "-+" }.to_string()));
     }
-    // The mode from the cubic over the tested span.
+    // The mode from the two halves of the tested span.
     let (ts, ys): (Vec<f64>, Vec<f64>) = t
         .iter()
         .zip(rt)
         .filter(|(&ti, _)| ti >= t0 + 0.5 * window && ti <= t1 - 0.5 * window)
         .map(|(&a, &b)| (a, b))
         .unzip();
-    let Some(cubic) = cubic_shape(&ts, &ys) else {
+    let Some(halves) = halves_shape(&ts, &ys) else {
         shape.mode = "undetermined (too few samples)".into();
         return shape;
     };
@@ -284,17 +279,30 @@ pub fn classify(t: &[f64], rt: &[f64], window: f64, pressure_factor: f64) -> Sta
             0
         }
     };
-    shape.cubic = Some(cubic);
-    let (a, b) = (sign(cubic.start), sign(cubic.end));
+    shape.halves = Some(halves);
+    let (a, b) = (sign(halves.first), sign(halves.second));
     shape.mode = match (a, b) {
         (1, -1) => "pore filling then cake",
-        (1, _) | (0, 1) => "pore filling",
-        (-1, _) | (0, -1) => "cake",
-        _ => "undetermined (Rt'' within its noise)",
+        (1, _) => "pore filling",
+        (-1, 1) => "undetermined (concave-down, then concave-up)",
+        (-1, _) => "cake",
+        _ => "undetermined (Rt'' at the start within its noise)",
     }
     .into();
     if (a, b) == (1, -1) {
-        shape.inflection_time = cubic.zero;
+        // The local curve's first + → − change, else where the halves' mean curvatures
+        // interpolate to zero between the halves' centres.
+        let n = ts.len() / 2;
+        let (c1, c2) = (0.5 * (ts[0] + ts[n - 1]), 0.5 * (ts[n] + ts[ts.len() - 1]));
+        let (v1, v2) = (halves.first.value, halves.second.value);
+        let interpolated = c1 + (c2 - c1) * v1 / (v1 - v2);
+        shape.inflection_time = Some(
+            shape
+                .sign_changes
+                .iter()
+                .find(|(t, s)| s == "+-" && *t >= c1 && *t <= c2)
+                .map_or(interpolated, |(t, _)| *t),
+        );
     }
     shape
 }
