@@ -160,3 +160,38 @@ fn resume_without_a_checkpoint_starts_again() {
     assert!(String::from_utf8_lossy(&r.stderr).contains("no checkpoint"));
     assert_eq!(timeseries(&dir).lines().count(), 2);
 }
+
+/// A run that goes unstable stops with what, where, when and in which stage, and keeps
+/// the last checkpoint from before: here a backwash at −40 × pressure breaks the
+/// advective CFL bound after a clean filtration stage that checkpointed.
+#[test]
+fn unstable_run_says_what_where_when_and_keeps_its_checkpoint() {
+    let dir = common::fresh_dir("unstable");
+    let out = common::foulsim(
+        &[
+            "run",
+            "clean-dm3",
+            "--set",
+            "numerics.cells_per_diameter=4",
+            "--set",
+            "stage=[{name=\"filtration\",duration=2e-8,pressure_factor=1.0,feed=false},{name=\"backwash\",duration=2e-8,pressure_factor=-40.0,feed=false}]",
+            "--set",
+            "output.checkpoint_every=1e-8",
+        ],
+        &dir,
+    );
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    for word in [
+        "unstable at t =",
+        "stage `backwash`",
+        "advective CFL",
+        " nm",
+        "checkpoint",
+    ] {
+        assert!(err.contains(word), "missing `{word}` in: {err}");
+    }
+    assert!(dir.join("checkpoint").exists());
+    assert!(!dir.join("summary.json").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
