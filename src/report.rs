@@ -183,7 +183,13 @@ pub fn finish(dir: &Path, mut summary: Summary) -> anyhow::Result<Summary> {
     text.push('\n');
     // NaN is not JSON: serde_json writes null for it.
     std::fs::write(dir.join("summary.json"), text)?;
-    draw(dir, &scenario, &rows, &summary)?;
+    // A plot that cannot be drawn must not cost the run its summary.
+    if let Err(e) = draw(dir, &scenario, &rows, &summary) {
+        eprintln!(
+            "warning: the plots in {}: {e:#}",
+            dir.join("plots").display()
+        );
+    }
     Ok(summary)
 }
 

@@ -168,3 +168,48 @@ fn noisy_run_takes_j0_as_a_mean() {
     );
     assert!((r / r_plain - 1.0).abs() < 0.10, "{r} vs {r_plain}");
 }
+
+/// The run leaves the plots and the stage analysis; `foulsim report DIR` draws and writes
+/// them again from the files alone.
+#[test]
+fn report_redraws_plots_and_summary_from_the_files() {
+    let dir = common::fresh_dir("report");
+    let mut args = common::TWO_PARTICLE_RUN.to_vec();
+    args.extend(["--set", "output.every=2e-9"]);
+    common::foulsim_ok(&args, &dir);
+    let plots = [
+        "flux_vs_volume.png",
+        "resistance_vs_time.png",
+        "normalized_flux.png",
+        "particles_000000.png",
+    ];
+    for p in plots {
+        assert!(dir.join("plots").join(p).exists(), "{p}");
+    }
+    let before = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    std::fs::remove_dir_all(dir.join("plots")).unwrap();
+    std::fs::remove_file(dir.join("summary.json")).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_foulsim"))
+        .arg("report")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for p in plots {
+        assert!(dir.join("plots").join(p).exists(), "{p} not redrawn");
+    }
+    let again: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let before: serde_json::Value = serde_json::from_str(&before).unwrap();
+    // The analysis of the files is the run's own.
+    assert_eq!(again["stages"], before["stages"]);
+    assert_eq!(again["stages"][0]["name"], "clean");
+    for key in ["passed", "washed_away", "deposited", "rejection"] {
+        assert_eq!(again[key], before[key], "{key}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

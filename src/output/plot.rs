@@ -57,7 +57,14 @@ pub fn line_plot(
             y1 = y1.max(y);
         }
     }
-    anyhow::ensure!(x0 < x1, "nothing to plot in {}", path.display());
+    anyhow::ensure!(x0 <= x1, "nothing to plot in {}", path.display());
+    // A single abscissa (one row): a range around it.
+    let (x0, x1) = if x0 < x1 {
+        (x0, x1)
+    } else {
+        let d = 0.5 * x0.abs().max(1e-300);
+        (x0 - d, x1 + d)
+    };
     let pad = 0.05 * (y1 - y0).max(1e-300);
     let (y0, y1) = (y0 - pad, y1 + pad);
     let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
