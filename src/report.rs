@@ -410,7 +410,11 @@ fn draw(dir: &Path, s: &Scenario, rows: &[Row], summary: &Summary) -> anyhow::Re
             plot(
                 "existence.png",
                 "Probability of particle existence in the pores' cross-section (paper Figs. 6, 9, 10)",
-                "x (µm); membrane between the feed and permeate faces",
+                &format!(
+                    "x (µm); the membrane's faces at {:.2} and {:.2} µm",
+                    (s.membrane.center_x - 0.5 * s.membrane.thickness) * 1e6,
+                    (s.membrane.center_x + 0.5 * s.membrane.thickness) * 1e6
+                ),
                 "P(x)",
                 v,
             )?;
