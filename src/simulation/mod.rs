@@ -41,10 +41,17 @@ pub const MAX_OVERLAP: f64 = 0.05;
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
 /// Makes Ctrl-C (SIGINT, and SIGTERM) stop a run at the end of its current step with a
-/// checkpoint. Call once, from the binary.
+/// checkpoint; a second Ctrl-C exits at once (status 130; the last checkpoint stays).
+/// Call once, from the binary.
 pub fn install_interrupt_handler() -> anyhow::Result<()> {
-    ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst))
-        .context("installing the Ctrl-C handler")
+    ctrlc::set_handler(|| {
+        if INTERRUPTED.swap(true, Ordering::SeqCst) {
+            eprintln!("interrupted twice: exiting without a new checkpoint");
+            std::process::exit(130);
+        }
+        eprintln!("interrupted: checkpointing at the end of this step (Ctrl-C again to quit now)");
+    })
+    .context("installing the Ctrl-C handler")
 }
 
 /// What stopped a run early on purpose: Ctrl-C, with a checkpoint written.
