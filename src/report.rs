@@ -111,6 +111,8 @@ pub struct Summary {
     /// Largest max|∇·v| h / max|v| after any step.
     pub max_relative_divergence: f64,
     pub threads: usize,
+    /// Recomputed from `timeseries.csv` by every report: not read back.
+    #[serde(skip_deserializing)]
     pub stages: Vec<StageSummary>,
 }
 

@@ -23,6 +23,8 @@
 //!   - the first half insignificant: **"undetermined (Rt'' at the start within its
 //!     noise)"** (the mode is how fouling begins); negative then positive:
 //!     "undetermined (concave-down, then concave-up)";
+//!   - Rt falling over a half (its fit's slope at the centre below −3σ: a deposit
+//!     breaking up): "undetermined (Rt falls within the stage)";
 //!   - a stage at pressure factor ≤ 0 (a backwash): **"backwash"**.
 //!
 //! Each half's fit uses all its samples, so noise that flips a local fit's sign leaves it
@@ -134,10 +136,19 @@ fn solve(mut m: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
 pub struct HalvesShape {
     pub first: Curvature,
     pub second: Curvature,
+    /// dRt/dt at each half's centre, 1/(m s), with its standard error.
+    pub first_slope: Curvature,
+    pub second_slope: Curvature,
 }
 
 /// Rt'' of a quadratic least-squares fit over the samples, with its standard error.
 pub fn quadratic_curvature(t: &[f64], y: &[f64]) -> Option<Curvature> {
+    quadratic_fit(t, y).map(|(_, c)| c)
+}
+
+/// The slope at the span's centre and the second derivative of a quadratic
+/// least-squares fit, each with its standard error (`Curvature` holds both kinds).
+pub fn quadratic_fit(t: &[f64], y: &[f64]) -> Option<(Curvature, Curvature)> {
     let n = t.len();
     if n < 5 {
         return None;
@@ -157,7 +168,8 @@ pub fn quadratic_curvature(t: &[f64], y: &[f64]) -> Option<Curvature> {
         }
     }
     let c = solve(m.clone(), b)?;
-    let inv = solve(m, vec![0.0, 0.0, 1.0])?;
+    let inv1 = solve(m.clone(), vec![0.0, 1.0, 0.0])?;
+    let inv2 = solve(m, vec![0.0, 0.0, 1.0])?;
     let rss: f64 = t
         .iter()
         .zip(y)
@@ -167,19 +179,30 @@ pub fn quadratic_curvature(t: &[f64], y: &[f64]) -> Option<Curvature> {
             r * r
         })
         .sum();
+    let sigma2 = rss / (n - 3) as f64;
     let scale = 2.0 / (half * half);
-    Some(Curvature {
-        value: scale * c[2],
-        error: scale * (rss / (n - 3) as f64 * inv[2]).max(0.0).sqrt(),
-    })
+    Some((
+        Curvature {
+            value: c[1] / half,
+            error: (sigma2 * inv1[1]).max(0.0).sqrt() / half,
+        },
+        Curvature {
+            value: scale * c[2],
+            error: scale * (sigma2 * inv2[2]).max(0.0).sqrt(),
+        },
+    ))
 }
 
 /// The two halves' curvatures of the samples (None with fewer than 10).
 pub fn halves_shape(t: &[f64], y: &[f64]) -> Option<HalvesShape> {
     let n = t.len() / 2;
+    let (first_slope, first) = quadratic_fit(&t[..n], &y[..n])?;
+    let (second_slope, second) = quadratic_fit(&t[n..], &y[n..])?;
     Some(HalvesShape {
-        first: quadratic_curvature(&t[..n], &y[..n])?,
-        second: quadratic_curvature(&t[n..], &y[n..])?,
+        first,
+        second,
+        first_slope,
+        second_slope,
     })
 }
 
@@ -281,6 +304,12 @@ pub fn classify(t: &[f64], rt: &[f64], window: f64, pressure_factor: f64) -> Sta
     };
     shape.halves = Some(halves);
     let (a, b) = (sign(halves.first), sign(halves.second));
+    // The rule reads a resistance that rises: one that falls over a half (a deposit
+    // breaking up) has no fouling mode of this kind.
+    if sign(halves.first_slope) < 0 || sign(halves.second_slope) < 0 {
+        shape.mode = "undetermined (Rt falls within the stage)".into();
+        return shape;
+    }
     shape.mode = match (a, b) {
         (1, -1) => "pore filling then cake",
         (1, _) => "pore filling",
@@ -359,5 +388,17 @@ mod tests {
         let r = classify(&t, &y, 0.5e-6, 1.0);
         assert!(r.mode.starts_with("undetermined"), "{r:?}");
         assert_eq!(r.inflection_time, None);
+    }
+
+    #[test]
+    fn a_resistance_that_rises_then_falls_has_no_mode() {
+        // A hump, concave-down in both halves: not a cake.
+        let t: Vec<f64> = (0..160).map(|i| i as f64 * 0.05e-6).collect();
+        let y: Vec<f64> = t
+            .iter()
+            .map(|t| 1.0 + (-((t - 4e-6) / 2e-6).powi(2)).exp())
+            .collect();
+        let r = classify(&t, &y, 0.8e-6, 1.0);
+        assert_eq!(r.mode, "undetermined (Rt falls within the stage)", "{r:?}");
     }
 }
