@@ -151,26 +151,27 @@ pub fn finish(dir: &Path, mut summary: Summary) -> anyhow::Result<Summary> {
         ])?;
     }
     w.flush()?;
+    let frames = crate::output::particles::read_frames(
+        &dir.join("particles.csv"),
+        0.5 * scenario.particles.diameter,
+        scenario.particles.density,
+    )?;
     if let Some(last) = rows.last() {
         // The end counts from the particles themselves where their rows are at hand (the
         // same rule as the run's; older runs' time series lack `exit_deposit`).
-        let counts = final_particles(dir, &scenario)?
-            .map(|ps| region_counts(&ps, &MembraneGeometry::from_scenario(&scenario)))
-            .unwrap_or(last.counts);
-        let last = &Row {
-            counts,
-            ..last.clone()
-        };
+        let counts = frames.last().map_or(last.counts, |(_, ps)| {
+            region_counts(ps, &MembraneGeometry::from_scenario(&scenario))
+        });
         summary.flux_final = last.flux;
         summary.passed = last.passed;
         summary.washed_away = last.washed_away;
         summary.born = last.born;
-        summary.in_pores = last.counts.pore;
-        summary.feed_side_deposit = last.counts.deposit;
-        summary.exit_deposit = last.counts.exit_deposit;
-        summary.deposited = last.counts.pore + last.counts.deposit + last.counts.exit_deposit;
-        summary.in_feed = last.counts.feed;
-        summary.on_permeate_side = last.counts.permeate;
+        summary.in_pores = counts.pore;
+        summary.feed_side_deposit = counts.deposit;
+        summary.exit_deposit = counts.exit_deposit;
+        summary.deposited = counts.pore + counts.deposit + counts.exit_deposit;
+        summary.in_feed = counts.feed;
+        summary.on_permeate_side = counts.permeate;
         let reached = summary.passed + summary.deposited;
         summary.rejection = if reached > 0 {
             1.0 - summary.passed as f64 / reached as f64
@@ -186,39 +187,13 @@ pub fn finish(dir: &Path, mut summary: Summary) -> anyhow::Result<Summary> {
     // NaN is not JSON: serde_json writes null for it.
     std::fs::write(dir.join("summary.json"), text)?;
     // A plot that cannot be drawn must not cost the run its summary.
-    if let Err(e) = draw(dir, &scenario, &rows, &summary) {
+    if let Err(e) = draw(dir, &scenario, &rows, &frames, &summary) {
         eprintln!(
             "warning: the plots in {}: {e:#}",
             dir.join("plots").display()
         );
     }
     Ok(summary)
-}
-
-/// The particles of the last frame of `particles.csv` (None without particles).
-fn final_particles(dir: &Path, s: &Scenario) -> anyhow::Result<Option<Vec<Particle>>> {
-    let path = dir.join("particles.csv");
-    if !path.exists() {
-        return Ok(None);
-    }
-    let mut rd = csv::Reader::from_path(&path)?;
-    let mut frame: (f64, Vec<Particle>) = (f64::NAN, Vec::new());
-    for rec in rd.records() {
-        let rec = rec?;
-        let t: f64 = rec[0].parse()?;
-        if t != frame.0 {
-            frame = (t, Vec::new());
-        }
-        let v = |k: usize| -> anyhow::Result<f64> { Ok(rec[k].parse()?) };
-        frame.1.push(Particle::new(
-            rec[1].parse()?,
-            0.5 * s.particles.diameter,
-            s.particles.density,
-            [v(2)?, v(3)?, v(4)?],
-            [v(5)?, v(6)?, v(7)?],
-        ));
-    }
-    Ok(frame.0.is_finite().then_some(frame.1))
 }
 
 /// `foulsim report DIR`: summary and plots again from the files.
@@ -314,8 +289,8 @@ fn stage_summaries(
 
 /// Named curves: (label, points).
 type Curves = Vec<(String, Vec<(f64, f64)>)>;
-/// One side-view frame: time and (x, y, radius) per particle.
-type Frame = (f64, Vec<(f64, f64, f64)>);
+/// The particles at one time of `particles.csv`.
+type Frame = (f64, Vec<Particle>);
 
 const COLORS: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
@@ -326,7 +301,13 @@ const COLORS: [RGBColor; 6] = [
     RGBColor(23, 190, 207),
 ];
 
-fn draw(dir: &Path, s: &Scenario, rows: &[Row], summary: &Summary) -> anyhow::Result<()> {
+fn draw(
+    dir: &Path,
+    s: &Scenario,
+    rows: &[Row],
+    frames: &[Frame],
+    summary: &Summary,
+) -> anyhow::Result<()> {
     let plots = dir.join("plots");
     std::fs::create_dir_all(&plots)?;
     if rows.len() < 2 {
@@ -422,13 +403,17 @@ fn draw(dir: &Path, s: &Scenario, rows: &[Row], summary: &Summary) -> anyhow::Re
             )?;
         }
     }
-    draw_particle_pictures(dir, s, &plots)?;
+    draw_particle_pictures(dir, s, frames, &plots)?;
     Ok(())
 }
 
 /// One side view per VTK snapshot time, from the nearest `particles.csv` rows.
-fn draw_particle_pictures(dir: &Path, s: &Scenario, plots: &Path) -> anyhow::Result<()> {
-    let csv_path = dir.join("particles.csv");
+fn draw_particle_pictures(
+    dir: &Path,
+    s: &Scenario,
+    frames: &[Frame],
+    plots: &Path,
+) -> anyhow::Result<()> {
     let Ok(text) = std::fs::read_to_string(dir.join("fields.pvd")) else {
         return Ok(());
     };
@@ -437,19 +422,6 @@ fn draw_particle_pictures(dir: &Path, s: &Scenario, plots: &Path) -> anyhow::Res
         .skip(1)
         .filter_map(|r| r.split('"').next()?.parse().ok())
         .collect();
-    let mut frames: Vec<Frame> = Vec::new();
-    if csv_path.exists() {
-        let mut rd = csv::Reader::from_path(&csv_path)?;
-        for rec in rd.records() {
-            let rec = rec?;
-            let t: f64 = rec[0].parse()?;
-            let p = (rec[2].parse()?, rec[3].parse()?, 0.5 * s.particles.diameter);
-            match frames.last_mut() {
-                Some((ft, v)) if *ft == t => v.push(p),
-                _ => frames.push((t, vec![p])),
-            }
-        }
-    }
     let m = MembraneGeometry::from_scenario(s);
     let [py, _] = m.pitch();
     let bands: Vec<(f64, f64)> = (0..m.pores[0])
@@ -462,7 +434,11 @@ fn draw_particle_pictures(dir: &Path, s: &Scenario, plots: &Path) -> anyhow::Res
         let frame = frames
             .iter()
             .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()));
-        let particles = frame.map_or(&[][..], |f| f.1.as_slice());
+        let particles: Vec<(f64, f64, f64)> = frame.map_or(Vec::new(), |f| {
+            f.1.iter()
+                .map(|p| (p.position[0], p.position[1], p.radius))
+                .collect()
+        });
         particle_picture(
             &plots.join(format!("particles_{k:06}.png")),
             &format!(
@@ -474,7 +450,7 @@ fn draw_particle_pictures(dir: &Path, s: &Scenario, plots: &Path) -> anyhow::Res
             [s.domain.length[0], s.domain.length[1]],
             (m.x0, m.x1),
             &bands,
-            particles,
+            &particles,
         )?;
     }
     Ok(())

@@ -14,12 +14,11 @@
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
+use super::placement::is_clear;
 use crate::config::Scenario;
 use crate::fluid::random_stress::splitmix;
-use crate::particles::neighbours::separation;
 use crate::particles::system::sphere_volume;
 use crate::particles::{Particle, ParticleSystem};
-use crate::vec3::norm;
 
 /// (y, z) draws per birth before it waits for the next step.
 const ATTEMPTS: usize = 200;
@@ -75,11 +74,7 @@ impl Feed {
             let mut placed = false;
             for _ in 0..ATTEMPTS {
                 let c = [x, ly * rng.random::<f64>(), lz * rng.random::<f64>()];
-                let clear = system.particles.iter().all(|o| {
-                    (o.position[0] - x).abs() >= 2.0 * a + 1e-9
-                        || norm(separation(c, o.position, [ly, lz])) >= 2.0 * a + 1e-9
-                });
-                if clear {
+                if is_clear(c, a, &system.particles, [ly, lz]) {
                     system.add(Particle::new(
                         self.next_id,
                         a,

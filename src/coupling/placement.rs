@@ -15,6 +15,18 @@ use crate::vec3::norm;
 /// jams near 38 % volume fraction; the feed is 5 %).
 const ATTEMPTS: usize = 10_000;
 
+/// Gap every placed sphere keeps from the others, m.
+pub const PLACEMENT_GAP: f64 = 1e-9;
+
+/// True when a sphere of radius `a` at `c` keeps [`PLACEMENT_GAP`] from every one of
+/// `others` (equal radii; periodic in y and z).
+pub fn is_clear(c: [f64; 3], a: f64, others: &[Particle], period: [f64; 2]) -> bool {
+    others.iter().all(|o| {
+        (o.position[0] - c[0]).abs() >= 2.0 * a + PLACEMENT_GAP
+            || norm(separation(c, o.position, period)) >= 2.0 * a + PLACEMENT_GAP
+    })
+}
+
 /// The initial particles, ids from 0.
 pub fn initial_particles(s: &Scenario) -> anyhow::Result<Vec<Particle>> {
     let p = &s.particles;
@@ -48,10 +60,7 @@ pub fn initial_particles(s: &Scenario) -> anyhow::Result<Vec<Particle>> {
                         ly * rng.random::<f64>(),
                         lz * rng.random::<f64>(),
                     ];
-                    if placed
-                        .iter()
-                        .all(|o| norm(separation(c, o.position, [ly, lz])) >= 2.0 * a + 1e-9)
-                    {
+                    if is_clear(c, a, &placed, [ly, lz]) {
                         placed.push(Particle::new(id as u64, a, p.density, c, [0.0; 3]));
                         ok = true;
                         break;

@@ -89,17 +89,20 @@ impl ExistenceRecorder {
         }
     }
 
-    /// True when time t falls in some requested window (t_k − window, t_k].
+    /// True when step time t (step dt) falls in the window (t_k − window, t_k].
+    fn in_window(&self, tk: f64, t: f64, dt: f64) -> bool {
+        t > tk - self.window - 0.5 * dt && t <= tk + 0.5 * dt
+    }
+
+    /// True when time t falls in some requested window.
     pub fn wants(&self, t: f64, dt: f64) -> bool {
-        self.times
-            .iter()
-            .any(|&tk| t > tk - self.window - 0.5 * dt && t <= tk + 0.5 * dt)
+        self.times.iter().any(|&tk| self.in_window(tk, t, dt))
     }
 
     /// Adds the profile at time t to every window that holds t.
     pub fn record(&mut self, t: f64, dt: f64, profile: &[f64]) {
         for (k, &tk) in self.times.iter().enumerate() {
-            if t > tk - self.window - 0.5 * dt && t <= tk + 0.5 * dt {
+            if self.in_window(tk, t, dt) {
                 for (s, v) in self.sums[k].iter_mut().zip(profile) {
                     *s += v;
                 }

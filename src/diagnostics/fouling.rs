@@ -51,58 +51,25 @@ pub struct Curvature {
 }
 
 /// Second derivative, with its standard error, at each sample of a local quadratic fit
-/// over ±window/2 (NaN where the window holds fewer than 5 samples).
+/// over ±window/2 (NaN where the window holds fewer than 5 samples or is degenerate).
 pub fn smoothed_second_derivative(t: &[f64], y: &[f64], window: f64) -> Vec<Curvature> {
-    let n = t.len();
     let nan = Curvature {
         value: f64::NAN,
         error: f64::NAN,
     };
-    (0..n)
+    (0..t.len())
         .map(|i| {
-            // Normal equations of y ≈ c0 + c1 s + c2 s², s = (t − t_i)/window.
-            let mut m = [[0.0f64; 3]; 3];
-            let mut b = [0.0f64; 3];
-            let inside: Vec<usize> = (0..n)
-                .filter(|&k| ((t[k] - t[i]) / window).abs() <= 0.5)
-                .collect();
-            for &k in &inside {
-                let s = (t[k] - t[i]) / window;
-                let pow = [1.0, s, s * s];
-                for r in 0..3 {
-                    for c in 0..3 {
-                        m[r][c] += pow[r] * pow[c];
-                    }
-                    b[r] += pow[r] * y[k];
-                }
-            }
-            if inside.len() < 5 {
-                return nan;
-            }
-            let (Some(c), Some(inv)) = (solve3(m, b), solve3(m, [0.0, 0.0, 1.0])) else {
-                return nan;
-            };
-            let rss: f64 = inside
+            // A quadratic's second derivative does not depend on where it is centred, so
+            // the fit over the window's samples is the one centred on t_i.
+            let (tw, yw): (Vec<f64>, Vec<f64>) = t
                 .iter()
-                .map(|&k| {
-                    let s = (t[k] - t[i]) / window;
-                    let r = y[k] - (c[0] + c[1] * s + c[2] * s * s);
-                    r * r
-                })
-                .sum();
-            let var_c2 = rss / (inside.len() - 3) as f64 * inv[2];
-            let scale = 2.0 / (window * window);
-            Curvature {
-                value: scale * c[2],
-                error: scale * var_c2.max(0.0).sqrt(),
-            }
+                .zip(y)
+                .filter(|(&tk, _)| ((tk - t[i]) / window).abs() <= 0.5)
+                .map(|(&a, &b)| (a, b))
+                .unzip();
+            quadratic_fit(&tw, &yw).map_or(nan, |(_, c)| c)
         })
         .collect()
-}
-
-fn solve3(m: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
-    let x = solve(m.iter().map(|r| r.to_vec()).collect(), b.to_vec())?;
-    Some([x[0], x[1], x[2]])
 }
 
 /// Gaussian elimination with partial pivoting.
@@ -139,11 +106,6 @@ pub struct HalvesShape {
     /// dRt/dt at each half's centre, 1/(m s), with its standard error.
     pub first_slope: Curvature,
     pub second_slope: Curvature,
-}
-
-/// Rt'' of a quadratic least-squares fit over the samples, with its standard error.
-pub fn quadratic_curvature(t: &[f64], y: &[f64]) -> Option<Curvature> {
-    quadratic_fit(t, y).map(|(_, c)| c)
 }
 
 /// The slope at the span's centre and the second derivative of a quadratic

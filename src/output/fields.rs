@@ -9,6 +9,36 @@ use crate::grid::Location;
 use crate::model::Model;
 use crate::output::vtk::{to_vtk_order, write_image_data, CellArray};
 
+/// The membrane's solid fraction φ at the cell centres, in VTK order.
+fn membrane_phi(model: &Model) -> Vec<f32> {
+    let g = &model.fluid.grid;
+    let xi = model.setup.interface_width();
+    to_vtk_order(
+        g,
+        |i, j, k| {
+            let s = model
+                .membrane
+                .signed_distance(g.position(Location::Center, i, j, k));
+            [smoothed_profile(s, xi) as f32, 0.0, 0.0]
+        },
+        1,
+    )
+}
+
+/// Writes the membrane alone (its φ, `membrane_phi`) to `path`: the static part of a
+/// run's `run.pvd`.
+pub fn write_membrane(model: &Model, path: &Path) -> std::io::Result<()> {
+    write_image_data(
+        path,
+        &model.fluid.grid,
+        &[CellArray {
+            name: "membrane_phi",
+            components: 1,
+            values: membrane_phi(model),
+        }],
+    )
+}
+
 /// Writes the model's fields at the given pressure factor to `path`.
 pub fn write_fields(model: &Model, pressure_factor: f64, path: &Path) -> std::io::Result<()> {
     let g = &model.fluid.grid;
@@ -40,17 +70,7 @@ pub fn write_fields(model: &Model, pressure_factor: f64, path: &Path) -> std::io
         },
         1,
     );
-    let xi = model.setup.interface_width();
-    let phi = to_vtk_order(
-        g,
-        |i, j, k| {
-            let s = model
-                .membrane
-                .signed_distance(g.position(Location::Center, i, j, k));
-            [smoothed_profile(s, xi) as f32, 0.0, 0.0]
-        },
-        1,
-    );
+    let phi = membrane_phi(model);
     write_image_data(
         path,
         g,

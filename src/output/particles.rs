@@ -36,6 +36,37 @@ pub fn write_rows<W: Write>(
     Ok(())
 }
 
+/// Reads `particles.csv` back as frames (time, particles) of spheres of radius `radius`
+/// and density `density`; none when the file does not exist (a clean run).
+pub fn read_frames(
+    path: &Path,
+    radius: f64,
+    density: f64,
+) -> anyhow::Result<Vec<(f64, Vec<Particle>)>> {
+    if !path.exists() {
+        return Ok(Vec::new());
+    }
+    let mut rd = csv::Reader::from_path(path)?;
+    let mut frames: Vec<(f64, Vec<Particle>)> = Vec::new();
+    for rec in rd.records() {
+        let rec = rec?;
+        let v = |k: usize| -> anyhow::Result<f64> { Ok(rec[k].parse()?) };
+        let t = v(0)?;
+        let p = Particle::new(
+            rec[1].parse()?,
+            radius,
+            density,
+            [v(2)?, v(3)?, v(4)?],
+            [v(5)?, v(6)?, v(7)?],
+        );
+        match frames.last_mut() {
+            Some((ft, ps)) if *ft == t => ps.push(p),
+            _ => frames.push((t, vec![p])),
+        }
+    }
+    Ok(frames)
+}
+
 /// Writes the particles as VTK PolyData points (written to a temporary file, then renamed).
 pub fn write_points(path: &Path, particles: &[Particle]) -> std::io::Result<()> {
     let n = particles.len();

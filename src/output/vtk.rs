@@ -76,18 +76,11 @@ pub fn to_vtk_order(
     out
 }
 
-/// Writes a `.pvd` collection of (time, relative file name).
+/// Writes a `.pvd` collection of (time, relative file name): one part.
 pub fn write_collection(path: &Path, entries: &[(f64, String)]) -> std::io::Result<()> {
-    let mut s = String::from(
-        "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n",
-    );
-    for (t, file) in entries {
-        s.push_str(&format!(
-            "    <DataSet timestep=\"{t:e}\" part=\"0\" file=\"{file}\"/>\n"
-        ));
-    }
-    s.push_str("  </Collection>\n</VTKFile>\n");
-    std::fs::write(path, s)
+    let parts: Vec<(f64, usize, String)> =
+        entries.iter().map(|(t, f)| (*t, 0, f.clone())).collect();
+    write_parts(path, &parts)
 }
 
 /// Writes a `.pvd` collection of (time, part, relative file name): ParaView opens the

@@ -83,12 +83,11 @@ pub struct RunState {
     pub max_div: f64,
     pub j0: Option<CleanFlux>,
     pub steady: SteadyDetector,
-    /// Σ J and the count over the current output interval.
+    /// Σ J and the steps so far of the current output interval.
     pub flux_sum: f64,
     pub flux_count: u64,
     /// Σ v over the current output interval (thermal fluctuations: Re_p of the mean flow).
     pub mean_velocity: Option<Velocity>,
-    pub mean_count: u64,
     pub feed: Feed,
     pub existence: ExistenceRecorder,
     pub field_snapshots: Vec<(f64, String)>,
@@ -128,9 +127,8 @@ fn steps_of(duration: f64, dt: f64) -> u64 {
 /// `validate thermal-flux`), stepped until the flux is steady (at most 2 µs).
 fn clean_flux(scenario: &Scenario) -> anyhow::Result<CleanFlux> {
     let mut s = scenario.clone();
-    s.particles.concentration = 0.0;
-    s.particles.initial = crate::config::InitialParticles::Keyword("random".into());
     s.fluid.thermal_fluctuations = false;
+    // `Model::new` builds the membrane alone: no particles.
     let mut model = Model::new(Setup::new(s));
     let mut steady = SteadyDetector::default();
     let dt = scenario.numerics.dt;
@@ -200,7 +198,7 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
         particles: pw,
     };
     let (timeseries_len, particles_len) = writers.lengths()?;
-    write_membrane(&model, out)?;
+    fields::write_membrane(&model, &out.join("snapshots").join("membrane.vti"))?;
     let state = RunState {
         stage: 0,
         stage_step: 0,
@@ -215,7 +213,6 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
             .fluid
             .thermal_fluctuations
             .then(|| Velocity::zeros(&grid)),
-        mean_count: 0,
         feed: Feed::new(initial as u64),
         existence: ExistenceRecorder::new(
             &sc.output.existence_times,
@@ -303,32 +300,6 @@ fn describe(model: &Model) {
             limits.lubrication_time * 1e12
         );
     }
-}
-
-/// The membrane's solid fraction at the cell centres, `snapshots/membrane.vti` (static).
-fn write_membrane(model: &Model, out: &Path) -> anyhow::Result<()> {
-    let g = &model.fluid.grid;
-    let xi = model.setup.interface_width();
-    let phi = vtk::to_vtk_order(
-        g,
-        |i, j, k| {
-            let s = model
-                .membrane
-                .signed_distance(g.position(Location::Center, i, j, k));
-            [crate::geometry::smoothed_profile(s, xi) as f32, 0.0, 0.0]
-        },
-        1,
-    );
-    vtk::write_image_data(
-        &out.join("snapshots").join("membrane.vti"),
-        g,
-        &[vtk::CellArray {
-            name: "membrane_phi",
-            components: 1,
-            values: phi,
-        }],
-    )?;
-    Ok(())
 }
 
 /// Where the largest |v| sits: (x, y, z) of its face, m, and the value.
@@ -450,10 +421,7 @@ fn drive(
             st.flux_count += 1;
             match st.mean_velocity.as_mut() {
                 None => st.re_p_max = st.re_p_max.max(sc.particles.diameter * vmax / nu),
-                Some(mean) => {
-                    mean.add_scaled(1.0, &model.fluid.velocity);
-                    st.mean_count += 1;
-                }
+                Some(mean) => mean.add_scaled(1.0, &model.fluid.velocity),
             }
             // A clean run: J0 is the first stage's flux at the last moment it was steady
             // (with particles it came from the clean pre-run).
@@ -476,10 +444,9 @@ fn drive(
                     None => sc.particles.diameter * vmax / nu,
                     Some(mean) => {
                         let re_p =
-                            sc.particles.diameter * mean.max_abs() / (st.mean_count as f64 * nu);
+                            sc.particles.diameter * mean.max_abs() / (st.flux_count as f64 * nu);
                         st.re_p_max = st.re_p_max.max(re_p);
                         mean.set_zero();
-                        st.mean_count = 0;
                         re_p
                     }
                 };
@@ -527,16 +494,9 @@ fn drive(
             progress.update(model.steps, model.time, j);
             let interrupted = INTERRUPTED.load(Ordering::SeqCst);
             if model.steps.is_multiple_of(checkpoint_every) || interrupted {
-                if last {
-                    // The next stage begins with the next step.
-                    st.stage += 1;
-                    st.stage_step = 0;
-                }
+                // At a stage's last step the checkpoint holds stage_step = steps: a
+                // resumed run skips the finished stage's loop and begins the next.
                 write_checkpoint(&model, &mut st, &mut writers, started, out)?;
-                if last {
-                    st.stage -= 1;
-                    st.stage_step = steps;
-                }
                 if interrupted {
                     progress.finish(model.time, j);
                     return Err(Interrupted {
