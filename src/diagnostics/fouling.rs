@@ -23,8 +23,10 @@
 //!   - the first half insignificant: **"undetermined (Rt'' at the start within its
 //!     noise)"** (the mode is how fouling begins); negative then positive:
 //!     "undetermined (concave-down, then concave-up)";
-//!   - Rt falling over a half (its fit's slope at the centre below −3σ: a deposit
-//!     breaking up): "undetermined (Rt falls within the stage)";
+//!   - Rt falling (a deposit breaking up): over a half, its fit's slope at the centre
+//!     below −3σ; or over the stage, Rt at its end (the mean of the last window) below
+//!     its highest window mean by more than 3σ of their difference: "undetermined (Rt
+//!     falls within the stage)";
 //!   - a stage at pressure factor ≤ 0 (a backwash): **"backwash"**.
 //!
 //! Each half's fit uses all its samples, so noise that flips a local fit's sign leaves it
@@ -168,6 +170,39 @@ pub fn halves_shape(t: &[f64], y: &[f64]) -> Option<HalvesShape> {
     })
 }
 
+/// Whether the mean of the samples' last window lies below the highest of the earlier
+/// windows' means (consecutive, non-overlapping) by more than [`SIGNIFICANCE`] standard
+/// errors of the difference: a resistance that peaked and has not come back. Each mean's
+/// error is the window's scatter over √n (a lower bound, as for the fits).
+pub fn ends_below_peak(t: &[f64], y: &[f64], window: f64) -> bool {
+    let Some(&t_end) = t.last() else {
+        return false;
+    };
+    // Windows counted back from the end, so that the last one is whole.
+    let mut means: Vec<(f64, f64)> = Vec::new();
+    let mut end = t.len();
+    while end > 0 {
+        let k = means.len() as f64 + 1.0;
+        let start = t.partition_point(|&ti| ti <= t_end - window * k);
+        let w = &y[start.min(end - 1)..end];
+        end = start.min(end - 1);
+        let n = w.len() as f64;
+        let mean = w.iter().sum::<f64>() / n;
+        let var = if w.len() > 1 {
+            w.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)
+        } else {
+            f64::INFINITY
+        };
+        means.push((mean, var / n));
+    }
+    let Some((&(last, last_var), earlier)) = means.split_first() else {
+        return false;
+    };
+    earlier
+        .iter()
+        .any(|&(m, var)| last < m - SIGNIFICANCE * (var + last_var).sqrt())
+}
+
 /// What the shape of one stage's Rt(t) says.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StageShape {
@@ -268,7 +303,10 @@ pub fn classify(t: &[f64], rt: &[f64], window: f64, pressure_factor: f64) -> Sta
     let (a, b) = (sign(halves.first), sign(halves.second));
     // The rule reads a resistance that rises: one that falls over a half (a deposit
     // breaking up) has no fouling mode of this kind.
-    if sign(halves.first_slope) < 0 || sign(halves.second_slope) < 0 {
+    if sign(halves.first_slope) < 0
+        || sign(halves.second_slope) < 0
+        || ends_below_peak(&ts, &ys, window)
+    {
         shape.mode = "undetermined (Rt falls within the stage)".into();
         return shape;
     }
@@ -349,7 +387,9 @@ mod tests {
             .collect();
         let r = classify(&t, &y, 0.5e-6, 1.0);
         assert!(r.mode.starts_with("undetermined"), "{r:?}");
+        assert_ne!(r.mode, "undetermined (Rt falls within the stage)");
         assert_eq!(r.inflection_time, None);
+        assert!(!ends_below_peak(&t, &y, 0.5e-6));
     }
 
     #[test]
@@ -362,5 +402,20 @@ mod tests {
             .collect();
         let r = classify(&t, &y, 0.8e-6, 1.0);
         assert_eq!(r.mode, "undetermined (Rt falls within the stage)", "{r:?}");
+    }
+
+    #[test]
+    fn a_resistance_that_peaks_late_and_falls_has_no_mode() {
+        // Rt rising ever faster to a peak at three quarters of the stage, then falling
+        // (an exit deposit that closes and then sheds): the fall sits off the second
+        // half's centre, where the centre slope alone does not see it.
+        let t: Vec<f64> = (0..160).map(|i| i as f64 * 0.05e-6).collect();
+        let y: Vec<f64> = t
+            .iter()
+            .map(|t| 1.0 + 0.5 * (-((t - 6e-6) / 1.2e-6).powi(2)).exp())
+            .collect();
+        let r = classify(&t, &y, 0.8e-6, 1.0);
+        assert_eq!(r.mode, "undetermined (Rt falls within the stage)", "{r:?}");
+        assert!(!ends_below_peak(&t[..100], &y[..100], 0.8e-6));
     }
 }
