@@ -100,3 +100,42 @@ fn dlvo_command_writes_csv_png_and_json() {
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `numerics.tangential_lubrication`: a sphere sliding along the feed face at a 2 nm gap
+/// feels −ζ_t v_t along the face (and the same normal force as without); off, none.
+#[test]
+fn tangential_lubrication_resists_sliding_along_the_face_only_when_enabled() {
+    use foulsim::config::Scenario;
+    use foulsim::particles::system::{ParticleSystem, Terms};
+    use foulsim::particles::Particle;
+    let mut s = Scenario::default();
+    let a = 0.5 * s.particles.diameter;
+    let face = s.membrane.center_x - 0.5 * s.membrane.thickness;
+    // Over solid: between the pores (the corner of the pore lattice's cell).
+    let position = [face - a - 2e-9, 1e-9, 1e-9];
+    let velocity = [0.0, 1.0, 0.0];
+    let terms = Terms {
+        lubrication: true,
+        ..Terms::CONTACT_ONLY
+    };
+    let force = |on: bool, s: &mut Scenario| {
+        s.numerics.tangential_lubrication = on;
+        let p = Particle::new(0, a, s.particles.density, position, velocity);
+        let mut sys = ParticleSystem::with_terms(s, vec![p], terms);
+        sys.compute_forces(1e-12);
+        (
+            sys.particles[0].force,
+            sys.interactions.tangential_resistance(a, None, 2e-9),
+        )
+    };
+    let (off, _) = force(false, &mut s);
+    let (on, zeta) = force(true, &mut s);
+    assert_eq!(off[1], 0.0);
+    assert!(zeta > 0.0);
+    assert!(
+        (on[1] / (-zeta * velocity[1]) - 1.0).abs() < 1e-12,
+        "{on:?}"
+    );
+    assert_eq!(on[0], off[0]);
+    assert_eq!(on[2], 0.0);
+}

@@ -112,6 +112,11 @@ pub struct Numerics {
     /// Smallest gap used in the lubrication force, as a fraction of the particle radius
     /// (regularisation). Default 0.01.
     pub lubrication_min_gap: f64,
+    /// Also add the tangential near-field lubrication (the logarithmic sliding resistance
+    /// the grid misses below a cell; `particles::lubrication`). Default false: the paper
+    /// and DESIGN.md take the normal component only; docs/filtration.md gives what it
+    /// changes.
+    pub tangential_lubrication: bool,
     /// A run stops as unstable when the advective CFL number max|v| dt / h exceeds this.
     pub max_cfl: f64,
 }
@@ -142,6 +147,7 @@ impl Default for Numerics {
             lubrication_cutoff: 4.0,
             lubrication_offset: 0.55,
             lubrication_min_gap: 0.01,
+            tangential_lubrication: false,
             max_cfl: 0.5,
         }
     }

@@ -35,6 +35,43 @@ pub fn resistance(
     6.0 * std::f64::consts::PI * viscosity * r_eff * r_eff * (g(h) - g(cutoff))
 }
 
+/// Tangential (sliding) lubrication on sphere a1, the leading logarithm of the near
+/// field (Goldman, Cox & Brenner, Chem. Eng. Sci. 22 (1967) 637; Jeffrey & Onishi, J.
+/// Fluid Mech. 139 (1984) 261, Y^A_11), as the normal part is added:
+///
+/// ```text
+/// ζ_t = 6π μ a1 c [ln((h + ε)/h) − ln((h_c + ε)/h_c)]   for h < h_c,   h ← max(h, h_min),
+/// c = 8/15 (a wall),   c = 4β(2 + β + 2β²) / (15 (1 + β)³) with β = a2/a1 (1/6 for equals)
+/// ```
+///
+/// ln((h + ε)/h) = ln(a/h) − ln(a/(h + ε)): what the grid, which sees the gap as h + ε,
+/// misses of the logarithm. ε is the normal part's offset; the tangential one has not
+/// been measured, so this is an experiment, off by default. Translation only: the
+/// rotational and coupling logarithms (2/5 and 1/10 of 8πμa³, 8πμa²) are left out.
+pub fn tangential_resistance(
+    viscosity: f64,
+    a1: f64,
+    a2: Option<f64>,
+    h: f64,
+    cutoff: f64,
+    min_gap: f64,
+    offset: f64,
+) -> f64 {
+    if h >= cutoff {
+        return 0.0;
+    }
+    let c = match a2 {
+        None => 8.0 / 15.0,
+        Some(a2) => {
+            let b = a2 / a1;
+            4.0 * b * (2.0 + b + 2.0 * b * b) / (15.0 * (1.0 + b).powi(3))
+        }
+    };
+    let g = |h: f64| ((h + offset) / h).ln();
+    let h = h.max(min_gap);
+    6.0 * std::f64::consts::PI * viscosity * a1 * c * (g(h) - g(cutoff)).max(0.0)
+}
+
 /// The largest resistance, at the minimum gap.
 pub fn max_resistance(viscosity: f64, r_eff: f64, cutoff: f64, min_gap: f64, offset: f64) -> f64 {
     resistance(viscosity, r_eff, min_gap, cutoff, min_gap, offset)
@@ -77,5 +114,26 @@ mod tests {
             let z = resistance(mu, r, h, hc, 0.1e-9, eps);
             assert!((z / expected - 1.0).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn tangential_is_the_leading_logarithm_and_vanishes_at_the_cutoff() {
+        let (mu, a, hc) = (1e-3, 50e-9, 44e-9);
+        // With ε → ∞ and h_c → ∞ removed: the difference of two gaps is (8/15) ln(h2/h1).
+        let (h1, h2) = (0.5e-9, 2e-9);
+        let eps = 1e3;
+        let z1 = tangential_resistance(mu, a, None, h1, hc, 0.1e-9, eps);
+        let z2 = tangential_resistance(mu, a, None, h2, hc, 0.1e-9, eps);
+        let stokes = 6.0 * std::f64::consts::PI * mu * a;
+        assert!(((z1 - z2) / stokes / (8.0 / 15.0 * (h2 / h1).ln()) - 1.0).abs() < 1e-6);
+        // Equal spheres: Jeffrey & Onishi's 1/6.
+        let zs = tangential_resistance(mu, a, Some(a), h1, hc, 0.1e-9, eps);
+        let zs2 = tangential_resistance(mu, a, Some(a), h2, hc, 0.1e-9, eps);
+        assert!(((zs - zs2) / stokes / ((h2 / h1).ln() / 6.0) - 1.0).abs() < 1e-6);
+        assert_eq!(
+            tangential_resistance(mu, a, None, hc, hc, 0.1e-9, 5e-9),
+            0.0
+        );
+        assert!(tangential_resistance(mu, a, None, 0.999 * hc, hc, 0.1e-9, 5e-9) < 1e-3 * z1);
     }
 }

@@ -168,6 +168,8 @@ pub struct Interactions {
     pub lubrication_offset: f64,
     /// Dimensionless contact damping from the restitution.
     pub damping: f64,
+    /// With lubrication, also its tangential (sliding) component.
+    pub tangential_lubrication: bool,
     pub terms: Terms,
 }
 
@@ -199,6 +201,7 @@ impl Interactions {
             lubrication_min_gap: s.numerics.lubrication_min_gap,
             lubrication_offset: s.numerics.lubrication_offset * h,
             damping: super::contact::damping_for_restitution(p.restitution),
+            tangential_lubrication: s.numerics.tangential_lubrication,
             terms: Terms::ALL,
         }
     }
@@ -285,6 +288,24 @@ impl Interactions {
         lubrication::resistance(
             self.viscosity,
             effective_radius(a1, a2),
+            h,
+            self.lubrication_cutoff,
+            min_gap,
+            self.lubrication_offset,
+        )
+    }
+
+    /// Tangential lubrication resistance on sphere a1 at gap h (F = −ζ v_t, v_t the
+    /// tangential velocity of a1 relative to a2 or the wall); zero unless enabled.
+    pub fn tangential_resistance(&self, a1: f64, a2: Option<f64>, h: f64) -> f64 {
+        if !self.tangential_lubrication {
+            return 0.0;
+        }
+        let min_gap = self.lubrication_min_gap * a2.map_or(a1, |a2| a1.min(a2));
+        lubrication::tangential_resistance(
+            self.viscosity,
+            a1,
+            a2,
             h,
             self.lubrication_cutoff,
             min_gap,
@@ -566,9 +587,15 @@ impl ParticleSystem {
             if (terms.double_layer || terms.van_der_waals) && gap < it.dlvo_range() {
                 f_n += it.dlvo_force(pi.radius, Some(pj.radius), gap);
             }
+            let mut f_lt = ZERO;
             if terms.lubrication {
-                let rate = dot(sub(pi.velocity, pj.velocity), normal);
+                let v = sub(pi.velocity, pj.velocity);
+                let rate = dot(v, normal);
                 f_n -= it.lubrication_resistance(pi.radius, Some(pj.radius), gap) * rate;
+                let zeta_t = it.tangential_resistance(pi.radius, Some(pj.radius), gap);
+                if zeta_t > 0.0 {
+                    f_lt = scale(axpy(v, -rate, normal), -zeta_t);
+                }
             }
             if terms.contact && gap < 0.0 {
                 let v_rel = sub(
@@ -595,7 +622,7 @@ impl ParticleSystem {
                 stats.contacts += 1;
                 stats.max_overlap = stats.max_overlap.max(-gap / pi.radius.min(pj.radius));
             }
-            let f = axpy(f_t, f_n, normal);
+            let f = add(axpy(f_t, f_n, normal), f_lt);
             force[i] = add(force[i], f);
             force[j] = sub(force[j], f);
             let spin = cross(normal, f_t);
@@ -616,9 +643,14 @@ impl ParticleSystem {
                 if (terms.double_layer || terms.van_der_waals) && gap < it.dlvo_range() {
                     f_n += it.dlvo_force(p.radius, None, gap);
                 }
+                let mut f_lt = ZERO;
                 if terms.lubrication {
                     let rate = dot(p.velocity, normal);
                     f_n -= it.lubrication_resistance(p.radius, None, gap) * rate;
+                    let zeta_t = it.tangential_resistance(p.radius, None, gap);
+                    if zeta_t > 0.0 {
+                        f_lt = scale(axpy(p.velocity, -rate, normal), -zeta_t);
+                    }
                 }
                 if terms.contact && gap < 0.0 {
                     let v_rel = add(
@@ -635,7 +667,7 @@ impl ParticleSystem {
                     stats.contacts += 1;
                     stats.max_overlap = stats.max_overlap.max(-gap / p.radius);
                 }
-                force[idx] = add(force[idx], axpy(f_t, f_n, normal));
+                force[idx] = add(force[idx], add(axpy(f_t, f_n, normal), f_lt));
                 torque[idx] = axpy(torque[idx], -p.radius, cross(normal, f_t));
             }
         }
