@@ -37,6 +37,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::statistics::{mean_and_error, Estimate};
+
 /// The smoothing window of a stage of `duration` sampled every `every`: a tenth of the
 /// stage, and at least 7 samples.
 pub fn smoothing_window(duration: f64, every: f64) -> f64 {
@@ -179,28 +181,26 @@ pub fn ends_below_peak(t: &[f64], y: &[f64], window: f64) -> bool {
         return false;
     };
     // Windows counted back from the end, so that the last one is whole.
-    let mut means: Vec<(f64, f64)> = Vec::new();
+    // A window of one sample says nothing of its scatter: its error is unbounded.
+    let mut means: Vec<Estimate> = Vec::new();
     let mut end = t.len();
     while end > 0 {
         let k = means.len() as f64 + 1.0;
         let start = t.partition_point(|&ti| ti <= t_end - window * k);
         let w = &y[start.min(end - 1)..end];
         end = start.min(end - 1);
-        let n = w.len() as f64;
-        let mean = w.iter().sum::<f64>() / n;
-        let var = if w.len() > 1 {
-            w.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)
-        } else {
-            f64::INFINITY
-        };
-        means.push((mean, var / n));
+        let mut m = mean_and_error(w);
+        if w.len() < 2 {
+            m.error = f64::INFINITY;
+        }
+        means.push(m);
     }
-    let Some((&(last, last_var), earlier)) = means.split_first() else {
+    let Some((last, earlier)) = means.split_first() else {
         return false;
     };
     earlier
         .iter()
-        .any(|&(m, var)| last < m - SIGNIFICANCE * (var + last_var).sqrt())
+        .any(|m| last.mean < m.mean - SIGNIFICANCE * (m.error.powi(2) + last.error.powi(2)).sqrt())
 }
 
 /// What the shape of one stage's Rt(t) says.

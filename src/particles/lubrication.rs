@@ -27,12 +27,17 @@ pub fn resistance(
     min_gap: f64,
     offset: f64,
 ) -> f64 {
+    let g = |h: f64| 1.0 / h - 1.0 / (h + offset);
+    6.0 * std::f64::consts::PI * viscosity * r_eff * r_eff * below_cutoff(g, h, cutoff, min_gap)
+}
+
+/// g(max(h, h_min)) − g(h_c) below the cutoff, zero from it: the near-field law g less
+/// what the grid resolves, continuous at h_c and finite at contact.
+fn below_cutoff(g: impl Fn(f64) -> f64, h: f64, cutoff: f64, min_gap: f64) -> f64 {
     if h >= cutoff {
         return 0.0;
     }
-    let g = |h: f64| 1.0 / h - 1.0 / (h + offset);
-    let h = h.max(min_gap);
-    6.0 * std::f64::consts::PI * viscosity * r_eff * r_eff * (g(h) - g(cutoff))
+    g(h.max(min_gap)) - g(cutoff)
 }
 
 /// Tangential (sliding) lubrication on sphere a1, the leading logarithm of the near
@@ -57,9 +62,6 @@ pub fn tangential_resistance(
     min_gap: f64,
     offset: f64,
 ) -> f64 {
-    if h >= cutoff {
-        return 0.0;
-    }
     let c = match a2 {
         None => 8.0 / 15.0,
         Some(a2) => {
@@ -68,8 +70,7 @@ pub fn tangential_resistance(
         }
     };
     let g = |h: f64| ((h + offset) / h).ln();
-    let h = h.max(min_gap);
-    6.0 * std::f64::consts::PI * viscosity * a1 * c * (g(h) - g(cutoff)).max(0.0)
+    6.0 * std::f64::consts::PI * viscosity * a1 * c * below_cutoff(g, h, cutoff, min_gap).max(0.0)
 }
 
 /// The largest resistance, at the minimum gap.

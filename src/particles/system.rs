@@ -284,15 +284,19 @@ impl Interactions {
 
     /// Lubrication resistance ζ at gap h (F = −ζ dh/dt along the normal).
     pub fn lubrication_resistance(&self, a1: f64, a2: Option<f64>, h: f64) -> f64 {
-        let min_gap = self.lubrication_min_gap * a2.map_or(a1, |a2| a1.min(a2));
         lubrication::resistance(
             self.viscosity,
             effective_radius(a1, a2),
             h,
             self.lubrication_cutoff,
-            min_gap,
+            self.min_gap_for(a1, a2),
             self.lubrication_offset,
         )
+    }
+
+    /// The lubrication's regularising gap, a fraction of the smaller radius, m.
+    fn min_gap_for(&self, a1: f64, a2: Option<f64>) -> f64 {
+        self.lubrication_min_gap * a2.map_or(a1, |a2| a1.min(a2))
     }
 
     /// Tangential lubrication resistance on sphere a1 at gap h (F = −ζ v_t, v_t the
@@ -301,14 +305,13 @@ impl Interactions {
         if !self.tangential_lubrication {
             return 0.0;
         }
-        let min_gap = self.lubrication_min_gap * a2.map_or(a1, |a2| a1.min(a2));
         lubrication::tangential_resistance(
             self.viscosity,
             a1,
             a2,
             h,
             self.lubrication_cutoff,
-            min_gap,
+            self.min_gap_for(a1, a2),
             self.lubrication_offset,
         )
     }
