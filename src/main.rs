@@ -108,7 +108,8 @@ enum Command {
         json: bool,
     },
     /// Time one clean fluid step (median), 1 and 2 threads, plain and automatic sub-steps;
-    /// with --particles, the particle dynamics of the 1000-particle deposit instead.
+    /// with --coupled, the step with the scenario's initial suspension; with --particles,
+    /// the particle dynamics of the 1000-particle deposit instead.
     Bench {
         /// Scenario whose grid is timed (default: clean-dm3, the paper grid).
         #[arg(default_value = "clean-dm3")]
@@ -125,6 +126,10 @@ enum Command {
         /// 10 000 sub-steps, one thread) instead of the fluid step.
         #[arg(long)]
         particles: bool,
+        /// Time the coupled step with the scenario's initial suspension (raise
+        /// particles.concentration for more particles) instead of the clean fluid step.
+        #[arg(long)]
+        coupled: bool,
     },
 }
 
@@ -294,17 +299,20 @@ fn execute(command: Command) -> anyhow::Result<ExitCode> {
             sets,
             steps,
             json,
+            coupled,
             ..
         } => {
             for threads in [1, 2] {
                 for substeps in [1, 0] {
-                    let r = foulsim::bench::bench_step(&scenario, &sets, threads, substeps, steps)?;
+                    let r = foulsim::bench::bench_step(
+                        &scenario, &sets, threads, substeps, steps, coupled,
+                    )?;
                     if json {
                         println!("{}", serde_json::to_string(&r)?);
                     } else {
                         println!(
-                            "{} {}×{}×{}  threads {}  viscous sub-steps {:>2}  median {:8.2} ms/step  (min {:8.2})  {:6.1} ns/cell-step",
-                            r.scenario, r.grid[0], r.grid[1], r.grid[2], r.threads, r.viscous_substeps,
+                            "{} {}×{}×{}  {} particles  threads {}  viscous sub-steps {:>2}  median {:8.2} ms/step  (min {:8.2})  {:6.1} ns/cell-step",
+                            r.scenario, r.grid[0], r.grid[1], r.grid[2], r.particles, r.threads, r.viscous_substeps,
                             r.median_ms_per_step, r.min_ms_per_step, r.ns_per_cell_step
                         );
                     }
