@@ -149,7 +149,10 @@ fn main() -> ExitCode {
         out: None,
         sets: Vec::new(),
     });
-    match execute(command) {
+    // The whole command runs on a worker of the pool: each parallel loop is then a local
+    // join, not a job injected from outside and waited for (a wake-up per loop, which
+    // costs more than the loop itself on a small grid).
+    match rayon::scope(|_| execute(command)) {
         Ok(code) => code,
         Err(e) => {
             if let Some(stop) = e.downcast_ref::<foulsim::simulation::Interrupted>() {
