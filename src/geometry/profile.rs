@@ -15,7 +15,9 @@ pub fn smoothed_profile(s: f64, xi: f64) -> f64 {
     } else if r <= -PROFILE_CUTOFF {
         0.0
     } else {
-        0.5 * (1.0 + r.tanh())
+        // (1 + tanh r)/2 written as 1/(1 + e^{−2r}): the same function, one exp instead
+        // of a tanh (half the cost; the particles' profiles are rebuilt every step).
+        1.0 / (1.0 + (-2.0 * r).exp())
     }
 }
 
