@@ -18,7 +18,7 @@ use crate::grid::{Grid, Location};
 use crate::operators::Velocity;
 use crate::particles::neighbours::separation;
 use crate::particles::Particle;
-use crate::vec3::{add, cross, norm, V3, ZERO};
+use crate::vec3::{norm, V3, ZERO};
 use rayon::prelude::*;
 
 const LOCATIONS: [Location; 3] = [Location::FaceX, Location::FaceY, Location::FaceZ];
@@ -35,12 +35,36 @@ struct Entry {
     arm: V3,
     /// φ_l φ / Σφ: this particle's share of the forcing at the face.
     weight: f64,
+    /// φ_l / Σφ: this particle's share of v_p at the face.
+    share: f64,
+}
+
+/// The entries of component `c` in a list ordered by component.
+fn component_entries(list: &[Entry], c: usize) -> &[Entry] {
+    let c = c as u8;
+    let lo = list.partition_point(|e| e.component < c);
+    let hi = list.partition_point(|e| e.component <= c);
+    &list[lo..hi]
+}
+
+/// Component `c` of the rigid velocity V + Ω × arm.
+#[inline]
+fn rigid_component(v: V3, omega: V3, arm: V3, c: usize) -> f64 {
+    let (a, b) = ((c + 1) % 3, (c + 2) % 3);
+    v[c] + (omega[a] * arm[b] - omega[b] * arm[a])
 }
 
 /// The faces of one particle's profile.
-fn profile_entries(g: &Grid, p: &Particle, xi: f64, period: [f64; 2]) -> Vec<Entry> {
+/// `list` is cleared and refilled (its buffer is reused from step to step).
+fn profile_entries(g: &Grid, p: &Particle, xi: f64, period: [f64; 2], list: &mut Vec<Entry>) {
     let reach = p.radius + PARTICLE_PROFILE_REACH * xi;
-    let mut list = Vec::new();
+    // A row whose squared distance is surely past reach² is skipped before the exact
+    // test r ≥ reach (the margin keeps rounding from dropping a face the test would keep).
+    let skip = reach * reach * (1.0 + 1e-9);
+    let cube = 2.0 * reach / g.h + 2.0;
+    list.clear();
+    list.reserve((3.0 * 0.53 * cube * cube * cube) as usize);
+    let lx = g.lengths()[0];
     for (c, &loc) in LOCATIONS.iter().enumerate() {
         let planes = g.planes(loc);
         // Where this array's point (0, 0, 0) sits, in cells.
@@ -50,24 +74,45 @@ fn profile_entries(g: &Grid, p: &Particle, xi: f64, period: [f64; 2]) -> Vec<Ent
             let hi = ((centre + reach) / g.h - off).ceil() as i64;
             lo..=hi
         };
-        for ii in range(p.position[0], offset[0]) {
-            // Periodic x wraps onto the distinct planes (the copied last u plane excluded).
-            let i = if g.periodic_x {
-                ii.rem_euclid(g.nx as i64)
-            } else if ii < 0 || ii >= planes as i64 {
-                continue;
-            } else {
-                ii
-            } as usize;
-            for jj in range(p.position[1], offset[1]) {
-                let j = jj.rem_euclid(g.ny as i64) as usize;
-                for kk in range(p.position[2], offset[2]) {
-                    let k = kk.rem_euclid(g.nz as i64) as usize;
-                    let mut arm = separation(g.position(loc, i, j, k), p.position, period);
-                    if g.periodic_x {
-                        let lx = g.lengths()[0];
-                        arm[0] -= lx * (arm[0] / lx).round();
-                    }
+        // Per axis: the wrapped index and the arm's component, r − X (minimum image).
+        let xs: Vec<(usize, f64)> = range(p.position[0], offset[0])
+            .filter_map(|ii| {
+                // Periodic x wraps onto the distinct planes (the copied last u plane
+                // excluded).
+                let i = if g.periodic_x {
+                    ii.rem_euclid(g.nx as i64)
+                } else if ii < 0 || ii >= planes as i64 {
+                    return None;
+                } else {
+                    ii
+                } as usize;
+                let mut dx = g.position(loc, i, 0, 0)[0] - p.position[0];
+                if g.periodic_x {
+                    dx -= lx * (dx / lx).round();
+                }
+                Some((i, dx))
+            })
+            .collect();
+        let axis = |d: usize, n: usize| -> Vec<(usize, f64)> {
+            range(p.position[d], offset[d])
+                .map(|jj| {
+                    let j = jj.rem_euclid(n as i64) as usize;
+                    let mut at = [0, 0, 0];
+                    at[d] = j;
+                    let r = g.position(loc, at[0], at[1], at[2]);
+                    (j, separation(r, p.position, period)[d])
+                })
+                .collect()
+        };
+        let (ys, zs) = (axis(1, g.ny), axis(2, g.nz));
+        for &(i, dx) in &xs {
+            for &(j, dy) in &ys {
+                let dxy = dx * dx + dy * dy;
+                if dxy > skip {
+                    continue;
+                }
+                for &(k, dz) in &zs {
+                    let arm = [dx, dy, dz];
                     let r = norm(arm);
                     if r >= reach {
                         continue;
@@ -80,6 +125,7 @@ fn profile_entries(g: &Grid, p: &Particle, xi: f64, period: [f64; 2]) -> Vec<Ent
                             phi,
                             arm,
                             weight: 0.0,
+                            share: 0.0,
                         });
                     }
                 }
@@ -96,7 +142,6 @@ fn profile_entries(g: &Grid, p: &Particle, xi: f64, period: [f64; 2]) -> Vec<Ent
         list.sort_by_key(|e| (e.component, e.index));
         list.dedup_by_key(|e| (e.component, e.index));
     }
-    list
 }
 
 /// The profiles of all particles and the faces they touch.
@@ -105,7 +150,8 @@ pub struct ParticleProfiles {
     entries: Vec<Vec<Entry>>,
     /// Unclipped φ_membrane + Σ φ_l on touched faces (dense; reset where touched).
     phi_sum: [Vec<f64>; 3],
-    touched: Vec<(u8, usize)>,
+    /// Per component, the faces the last build touched.
+    touched: [Vec<usize>; 3],
 }
 
 impl ParticleProfiles {
@@ -117,7 +163,7 @@ impl ParticleProfiles {
                 g.zeros(Location::FaceY),
                 g.zeros(Location::FaceZ),
             ],
-            touched: Vec::new(),
+            touched: [Vec::new(), Vec::new(), Vec::new()],
         }
     }
 
@@ -134,7 +180,9 @@ impl ParticleProfiles {
 
     /// Restores the membrane's forcing on the faces the last build touched, then builds
     /// the particles' profiles and writes φ and v_p into `forcing` (`membrane` holds the
-    /// membrane's own φ; `forcing.rigid_velocity` must be allocated).
+    /// membrane's own φ; `forcing.rigid_velocity` must be allocated). The three velocity
+    /// components are separate arrays and each list is ordered by component, so the
+    /// scatters run one component per task.
     pub fn build(
         &mut self,
         g: &Grid,
@@ -143,45 +191,54 @@ impl ParticleProfiles {
         membrane: &RigidForcing,
         forcing: &mut RigidForcing,
     ) {
+        let [_, ly, lz] = g.lengths();
+        self.entries.resize_with(particles.len(), Vec::new);
+        self.entries
+            .par_iter_mut()
+            .zip(particles.par_iter())
+            .for_each(|(list, p)| profile_entries(g, p, xi, [ly, lz], list));
+
+        let entries = &self.entries;
         let vp = forcing
             .rigid_velocity
             .as_mut()
-            .expect("a particle forcing carries a rigid velocity field");
-        let vp = vp.components_mut();
-        for &(c, idx) in &self.touched {
-            let c = usize::from(c);
-            forcing.phi[c][idx] = membrane.phi[c][idx];
-            vp[c][idx] = 0.0;
-            self.phi_sum[c][idx] = 0.0;
-        }
-        self.touched.clear();
-
-        let [_, ly, lz] = g.lengths();
-        self.entries = particles
-            .par_iter()
-            .map(|p| profile_entries(g, p, xi, [ly, lz]))
-            .collect();
-
-        for list in &self.entries {
-            for e in list {
-                let c = usize::from(e.component);
-                if self.phi_sum[c][e.index] == 0.0 {
-                    self.phi_sum[c][e.index] = membrane.phi[c][e.index];
-                    self.touched.push((e.component, e.index));
+            .expect("a particle forcing carries a rigid velocity field")
+            .components_mut();
+        self.phi_sum
+            .par_iter_mut()
+            .zip(self.touched.par_iter_mut())
+            .zip(forcing.phi.par_iter_mut().zip(vp))
+            .enumerate()
+            .for_each(|(c, ((sum, touched), (phi, vp)))| {
+                // The last build's faces back to the membrane alone.
+                let base = &membrane.phi[c];
+                for &idx in touched.iter() {
+                    phi[idx] = base[idx];
+                    vp[idx] = 0.0;
+                    sum[idx] = 0.0;
                 }
-                self.phi_sum[c][e.index] += e.phi;
-            }
-        }
-        for list in &mut self.entries {
+                touched.clear();
+                for list in entries {
+                    for e in component_entries(list, c) {
+                        if sum[e.index] == 0.0 {
+                            sum[e.index] = base[e.index];
+                            touched.push(e.index);
+                        }
+                        sum[e.index] += e.phi;
+                    }
+                }
+                for &idx in touched.iter() {
+                    phi[idx] = sum[idx].min(1.0);
+                }
+            });
+        let phi_sum = &self.phi_sum;
+        self.entries.par_iter_mut().for_each(|list| {
             for e in list.iter_mut() {
-                let sum = self.phi_sum[usize::from(e.component)][e.index];
-                e.weight = e.phi * sum.min(1.0) / sum;
+                let sum = phi_sum[usize::from(e.component)][e.index];
+                e.share = e.phi / sum;
+                e.weight = e.share * sum.min(1.0);
             }
-        }
-        for &(c, idx) in &self.touched {
-            let c = usize::from(c);
-            forcing.phi[c][idx] = self.phi_sum[c][idx].min(1.0);
-        }
+        });
         self.set_rigid_velocity(particles, forcing);
     }
 
@@ -192,16 +249,21 @@ impl ParticleProfiles {
             .as_mut()
             .expect("a particle forcing carries a rigid velocity field");
         let comps = vp.components_mut();
-        for &(c, idx) in &self.touched {
-            comps[usize::from(c)][idx] = 0.0;
-        }
-        for (p, list) in particles.iter().zip(&self.entries) {
-            for e in list {
-                let c = usize::from(e.component);
-                let u = add(p.velocity, cross(p.angular_velocity, e.arm))[c];
-                comps[c][e.index] += e.phi * u / self.phi_sum[c][e.index];
-            }
-        }
+        comps
+            .into_par_iter()
+            .zip(self.touched.par_iter())
+            .enumerate()
+            .for_each(|(c, (vp, touched))| {
+                for &idx in touched {
+                    vp[idx] = 0.0;
+                }
+                for (p, list) in particles.iter().zip(&self.entries) {
+                    for e in component_entries(list, c) {
+                        let u = rigid_component(p.velocity, p.angular_velocity, e.arm, c);
+                        vp[e.index] += e.share * u;
+                    }
+                }
+            });
     }
 
     /// Adds to `acc[l]` the (momentum, angular momentum) per unit ρ h³ that the forcing
@@ -235,11 +297,13 @@ impl ParticleProfiles {
             .zip(acc.par_iter_mut())
             .for_each(|(list, a)| {
                 for e in list {
+                    // m = w value e_c; arm × m has components a and b only.
                     let c = usize::from(e.component);
-                    let mut m = ZERO;
-                    m[c] = e.weight * value(c, e.index);
-                    a.0 = add(a.0, m);
-                    a.1 = add(a.1, cross(e.arm, m));
+                    let (ca, cb) = ((c + 1) % 3, (c + 2) % 3);
+                    let m = e.weight * value(c, e.index);
+                    a.0[c] += m;
+                    a.1[ca] += e.arm[cb] * m;
+                    a.1[cb] -= e.arm[ca] * m;
                 }
             });
     }
@@ -251,7 +315,7 @@ impl ParticleProfiles {
         let mut m = ZERO;
         for e in &self.entries[l] {
             let c = usize::from(e.component);
-            m[c] += e.weight * add(dv, cross(domega, e.arm))[c];
+            m[c] += e.weight * rigid_component(dv, domega, e.arm, c);
         }
         m
     }
