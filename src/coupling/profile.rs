@@ -61,9 +61,7 @@ fn profile_entries(g: &Grid, p: &Particle, xi: f64, period: [f64; 2], list: &mut
     // A row whose squared distance is surely past reach² is skipped before the exact
     // test r ≥ reach (the margin keeps rounding from dropping a face the test would keep).
     let skip = reach * reach * (1.0 + 1e-9);
-    let cube = 2.0 * reach / g.h + 2.0;
     list.clear();
-    list.reserve((3.0 * 0.53 * cube * cube * cube) as usize);
     let lx = g.lengths()[0];
     for (c, &loc) in LOCATIONS.iter().enumerate() {
         let planes = g.planes(loc);
