@@ -39,6 +39,10 @@ enum Command {
     Resume {
         /// The run's output directory.
         dir: PathBuf,
+        /// Run on to this time (s), lengthening the last stage: a finished run goes on
+        /// from its end, e.g. --until 10e-6.
+        #[arg(long, value_name = "SECONDS")]
+        until: Option<f64>,
     },
     /// Redraw the plots and rewrite summary.json of a run from its files.
     Report {
@@ -184,9 +188,9 @@ fn execute(command: Command) -> anyhow::Result<ExitCode> {
             print_summary(&summary, &dir);
             Ok(ExitCode::SUCCESS)
         }
-        Command::Resume { dir } => {
+        Command::Resume { dir, until } => {
             foulsim::simulation::install_interrupt_handler()?;
-            let summary = foulsim::simulation::resume(&dir)?;
+            let summary = foulsim::simulation::resume(&dir, until)?;
             print_summary(&summary, &dir);
             Ok(ExitCode::SUCCESS)
         }

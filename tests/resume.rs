@@ -209,6 +209,63 @@ fn resume_without_a_checkpoint_starts_again() {
     assert_eq!(timeseries(&dir).lines().count(), 2);
 }
 
+/// `resume --until`: a finished run goes on from the checkpoint at its end (here 13 rows,
+/// off the checkpoint schedule) and writes what a run started with the longer stage
+/// writes, bit for bit; a time before its end is refused, naming the option.
+#[test]
+fn a_finished_run_carried_on_with_until_repeats_the_longer_run() {
+    let (head, rest) = SCENARIO
+        .split_once("[[stage]]\nname = \"backwash\"")
+        .unwrap();
+    let one_stage = |duration: &str| {
+        let output = &rest[rest.find("[output]").unwrap()..];
+        format!("{head}{output}").replace("duration = 0.2e-6", &format!("duration = {duration}"))
+    };
+    let scenarios = common::fresh_dir("until-scenario");
+    std::fs::create_dir_all(&scenarios).unwrap();
+    let [short, long] = ["0.104e-6", "0.16e-6"].map(|d| {
+        let file = scenarios.join(format!("until-{d}.toml"));
+        std::fs::write(&file, one_stage(d)).unwrap();
+        file.to_str().unwrap().to_string()
+    });
+    let whole = common::fresh_dir("until-whole");
+    common::foulsim_ok(&["run", &long], &whole);
+    let carried = common::fresh_dir("until-carried");
+    common::foulsim_ok(&["run", &short], &carried);
+    assert_eq!(timeseries(&carried).lines().count(), 1 + 13);
+    let resume = |until: &str| {
+        Command::new(env!("CARGO_BIN_EXE_foulsim"))
+            .args(["resume", carried.to_str().unwrap(), "--until", until])
+            .output()
+            .unwrap()
+    };
+    let early = resume("0.05e-6");
+    assert!(!early.status.success());
+    let why = String::from_utf8_lossy(&early.stderr);
+    assert!(
+        why.contains("--until 5e-8") && why.contains("checkpoint at 0.1040 µs"),
+        "{why}"
+    );
+    let r = resume("0.16e-6");
+    let log = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{log}");
+    assert!(log.contains("at t = 0.1040 µs"), "not from the end: {log}");
+    for name in ["timeseries.csv", "particles.csv", "existence.csv"] {
+        assert_eq!(
+            std::fs::read(carried.join(name)).unwrap(),
+            std::fs::read(whole.join(name)).unwrap(),
+            "{name}"
+        );
+    }
+    // The run's scenario.toml says how long it now is (for `report` and a later resume).
+    let toml = std::fs::read_to_string(carried.join("scenario.toml")).unwrap();
+    let scenario = foulsim::config::parse_scenario(&toml, &[]).unwrap();
+    assert!(
+        (scenario.stage[0].duration - 0.16e-6).abs() < 1e-15,
+        "{toml}"
+    );
+}
+
 /// A run that goes unstable stops with what, where, when and in which stage, and keeps
 /// the last checkpoint from before: here a backwash at −40 × pressure breaks the
 /// advective CFL bound after a clean filtration stage that checkpointed.

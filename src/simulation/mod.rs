@@ -231,8 +231,10 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
 
 /// Continues the run in `dir` from its checkpoint (or from the start, with its
 /// `scenario.toml`, when it wrote none), cutting `timeseries.csv` and `particles.csv` back
-/// to the checkpoint and rewriting what came after.
-pub fn resume(dir: &Path) -> anyhow::Result<Summary> {
+/// to the checkpoint and rewriting what came after. With `until` (s) the last stage is
+/// lengthened so that the run ends then: a finished run goes on from its end checkpoint,
+/// as if it had been started with that duration.
+pub fn resume(dir: &Path, until: Option<f64>) -> anyhow::Result<Summary> {
     let Some(c) = Checkpoint::read(dir)? else {
         let path = dir.join("scenario.toml");
         let text = std::fs::read_to_string(&path).with_context(|| {
@@ -245,10 +247,13 @@ pub fn resume(dir: &Path) -> anyhow::Result<Summary> {
             "no checkpoint in {}: starting the run again from t = 0",
             dir.display()
         );
-        let s = parse_scenario(&text, &[])?;
+        let s = ending_at(parse_scenario(&text, &[])?, until, 0.0)?;
         return run(Setup::new(s), dir);
     };
-    let s = parse_scenario(&c.scenario, &[])?;
+    let s = ending_at(parse_scenario(&c.scenario, &[])?, until, c.time)?;
+    if until.is_some() {
+        std::fs::write(dir.join("scenario.toml"), s.to_toml())?;
+    }
     let setup = Setup::new(s);
     let particles = c
         .particles
@@ -289,6 +294,33 @@ pub fn resume(dir: &Path) -> anyhow::Result<Summary> {
         particles: reopen("particles.csv", c.run.particles_len)?,
     };
     drive(model, c.run, writers, dir)
+}
+
+/// The scenario with its last stage lengthened (or shortened) to end at `until`, which
+/// must come after `from` (the checkpoint's time) and after the last stage's start.
+fn ending_at(mut s: Scenario, until: Option<f64>, from: f64) -> anyhow::Result<Scenario> {
+    let Some(until) = until else { return Ok(s) };
+    let last = s.stage.len() - 1;
+    let start = s.stage[..last].iter().fold(0.0, |t, st| t + st.duration);
+    let dt = s.numerics.dt;
+    if !(until.is_finite() && until > start.max(from) + 0.5 * dt) {
+        bail!(
+            "--until {until:e}: expected a time (s) after the run's checkpoint at {:.4} µs and after the start of its last stage `{}` at {:.4} µs",
+            from * 1e6,
+            s.stage[last].name,
+            start * 1e6
+        );
+    }
+    eprintln!(
+        "stage `{}` lengthened from {:.4} µs to {:.4} µs: the run now ends at {:.4} µs",
+        s.stage[last].name,
+        s.stage[last].duration * 1e6,
+        (until - start) * 1e6,
+        until * 1e6
+    );
+    s.stage[last].duration = until - start;
+    s.validate()?;
+    Ok(s)
 }
 
 fn describe(model: &Model) {
@@ -496,9 +528,10 @@ fn drive(
             }
             progress.update(model.steps, model.time, j);
             let interrupted = INTERRUPTED.load(Ordering::SeqCst);
-            if model.steps.is_multiple_of(checkpoint_every) || interrupted {
+            if model.steps.is_multiple_of(checkpoint_every) || interrupted || end_of_run {
                 // At a stage's last step the checkpoint holds stage_step = steps: a
-                // resumed run skips the finished stage's loop and begins the next.
+                // resumed run skips the finished stage's loop and begins the next. The
+                // run's end has one too, from which `resume --until` carries it on.
                 write_checkpoint(&model, &mut st, &mut writers, started, out)?;
                 // The profiles finished so far, readable while the run goes on or after
                 // it was stopped (the checkpoint holds them for the resumed run).
