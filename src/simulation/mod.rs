@@ -312,7 +312,7 @@ fn ending_at(mut s: Scenario, until: Option<f64>, from: f64) -> anyhow::Result<S
         );
     }
     eprintln!(
-        "stage `{}` lengthened from {:.4} µs to {:.4} µs: the run now ends at {:.4} µs",
+        "stage `{}`: its duration {:.4} µs becomes {:.4} µs, so the run ends at {:.4} µs",
         s.stage[last].name,
         s.stage[last].duration * 1e6,
         (until - start) * 1e6,
