@@ -355,6 +355,12 @@ fn print_summary(summary: &foulsim::simulation::Summary, dir: &std::path::Path) 
             summary.rejection, summary.flux_final
         );
     }
+    if let Some(e) = summary.effective_area {
+        println!(
+            "effective pore area at the end (open fraction of the membrane; clean {:.3}): {:.3} through, {:.3} seen from the feed side, {:.3} from the permeate side",
+            summary.porosity_nominal, e.through, e.feed_side, e.permeate_side
+        );
+    }
     for st in &summary.stages {
         println!(
             "stage {:<14} J {:.4} → {:.4} m/s (max {:.4}), Rt at the end {:.4e} 1/m, mode: {}{}; the deposit grew most: {}",

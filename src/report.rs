@@ -1,9 +1,10 @@
 //! What a finished run reports, computed from its files so that `foulsim report DIR` and
 //! the run itself give the same: `summary.json` (the stage analysis from
 //! `timeseries.csv`, the counts from its last row), `rt_curvature.csv` (the smoothed Rt''
-//! with its standard error, per row of each stage after the start-up) and the PNG plots of `plots/` (J vs V,
-//! Rt vs t, J/J0 per stage, existence profiles, and a side view of the particles at each
-//! snapshot).
+//! with its standard error, per row of each stage after the start-up),
+//! `effective_area.csv` (the effective pore area at each `particles.csv` time) and the PNG
+//! plots of `plots/` (J vs V, Rt vs t, J/J0 per stage, existence profiles, the effective
+//! pore area, and a side view of the particles at each snapshot).
 
 use std::path::Path;
 
@@ -13,6 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::setup::Setup;
 use crate::config::{parse_scenario, Scenario};
+use crate::diagnostics::effective_area::{effective_area, EffectiveArea};
 use crate::diagnostics::fouling::{classify, smoothing_window};
 use crate::diagnostics::regions::{region_counts, RegionCounts};
 use crate::geometry::MembraneGeometry;
@@ -56,6 +58,10 @@ pub struct StageSummary {
     /// "none" (no region gained a particle). The mode reads Rt's shape only; this says
     /// whether a concave-down Rt ("cake") comes with a feed-side deposit.
     pub deposit_location: String,
+    /// Effective pore area (diagnostics::effective_area) at the stage's start and end:
+    /// the `particles.csv` rows nearest to them, within an output interval; null if none.
+    pub effective_area_start: Option<EffectiveArea>,
+    pub effective_area_end: Option<EffectiveArea>,
 }
 
 /// The change of the retained counts over a stage: the mean over its last smoothing
@@ -167,6 +173,9 @@ pub struct Summary {
     /// membrane, the fraction it kept; null (NaN) while none has reached it.
     #[serde(deserialize_with = "nan_if_null")]
     pub rejection: f64,
+    /// Effective pore area at the end (diagnostics::effective_area); null without
+    /// `particles.csv` rows.
+    pub effective_area: Option<EffectiveArea>,
     /// Fraction of the final mid-plane flow carried inside the solid (φ > 1/2).
     pub solid_leakage: f64,
     /// Largest max|∇·v| h / max|v| after any step.
@@ -253,12 +262,40 @@ pub fn finish(dir: &Path, mut summary: Summary) -> anyhow::Result<Summary> {
         0.5 * scenario.particles.diameter,
         scenario.particles.density,
     )?;
+    let membrane = MembraneGeometry::from_scenario(&scenario);
+    let areas: Vec<(f64, EffectiveArea)> = frames
+        .iter()
+        .map(|(t, ps)| (*t, effective_area(ps, &membrane)))
+        .collect();
+    let mut w = csv::Writer::from_path(dir.join("effective_area.csv"))?;
+    w.write_record(["t", "feed_side", "permeate_side", "through"])?;
+    for (t, e) in &areas {
+        w.write_record([
+            format!("{t:.6e}"),
+            format!("{:.6}", e.feed_side),
+            format!("{:.6}", e.permeate_side),
+            format!("{:.6}", e.through),
+        ])?;
+    }
+    w.flush()?;
+    let area_at = |t: f64| {
+        areas
+            .iter()
+            .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
+            .filter(|a| (a.0 - t).abs() <= 1.01 * scenario.output.every)
+            .map(|a| a.1)
+    };
+    for st in &mut summary.stages {
+        st.effective_area_start = area_at(st.t_start);
+        st.effective_area_end = area_at(st.t_end);
+    }
+    summary.effective_area = areas.last().map(|a| a.1);
     if let Some(last) = rows.last() {
         // The end counts from the particles themselves where their rows are at hand (the
         // same rule as the run's; older runs' time series lack `exit_deposit`).
-        let counts = frames.last().map_or(last.counts, |(_, ps)| {
-            region_counts(ps, &MembraneGeometry::from_scenario(&scenario))
-        });
+        let counts = frames
+            .last()
+            .map_or(last.counts, |(_, ps)| region_counts(ps, &membrane));
         summary.flux_final = last.flux;
         summary.passed = last.passed;
         summary.washed_away = last.washed_away;
@@ -284,7 +321,7 @@ pub fn finish(dir: &Path, mut summary: Summary) -> anyhow::Result<Summary> {
     // NaN is not JSON: serde_json writes null for it.
     std::fs::write(dir.join("summary.json"), text)?;
     // A plot that cannot be drawn must not cost the run its summary.
-    if let Err(e) = draw(dir, &scenario, &rows, &frames, &summary) {
+    if let Err(e) = draw(dir, &scenario, &rows, &frames, &areas, &summary) {
         eprintln!(
             "warning: the plots in {}: {e:#}",
             dir.join("plots").display()
@@ -426,6 +463,9 @@ fn stage_summaries(
             halves: shape.halves,
             deposit_location: deposit_change.location().to_string(),
             deposit_change,
+            // Filled by `finish` from the particles' rows.
+            effective_area_start: None,
+            effective_area_end: None,
         });
         for ((ti, ri), c) in t.iter().zip(&rt).zip(&shape.second_derivative) {
             curvature.push((*ti, stage.name.clone(), *ri, c.value, c.error));
@@ -453,6 +493,7 @@ fn draw(
     s: &Scenario,
     rows: &[Row],
     frames: &[Frame],
+    areas: &[(f64, EffectiveArea)],
     summary: &Summary,
 ) -> anyhow::Result<()> {
     let plots = dir.join("plots");
@@ -549,6 +590,31 @@ fn draw(
                 v,
             )?;
         }
+    }
+    if areas.len() > 1 {
+        let curve = |pick: fn(&EffectiveArea) -> f64| -> Vec<(f64, f64)> {
+            areas.iter().map(|(t, e)| (t * 1e6, pick(e))).collect()
+        };
+        plot(
+            "effective_area.png",
+            &format!(
+                "Effective pore area, open fraction of the membrane (paper Fig. 16; clean {:.3})",
+                MembraneGeometry::from_scenario(s).nominal_porosity()
+            ),
+            "t (µs)",
+            "open area / membrane area",
+            vec![
+                ("seen from the feed side".into(), curve(|e| e.feed_side)),
+                (
+                    "seen from the permeate side".into(),
+                    curve(|e| e.permeate_side),
+                ),
+                (
+                    "through (no retained particle)".into(),
+                    curve(|e| e.through),
+                ),
+            ],
+        )?;
     }
     draw_particle_pictures(dir, s, frames, &plots)?;
     Ok(())

@@ -181,6 +181,7 @@ fn report_redraws_plots_and_summary_from_the_files() {
         "flux_vs_volume.png",
         "resistance_vs_time.png",
         "normalized_flux.png",
+        "effective_area.png",
         "particles_000000.png",
     ];
     for p in plots {
@@ -208,8 +209,39 @@ fn report_redraws_plots_and_summary_from_the_files() {
     // The analysis of the files is the run's own.
     assert_eq!(again["stages"], before["stages"]);
     assert_eq!(again["stages"][0]["name"], "clean");
-    for key in ["passed", "washed_away", "deposited", "rejection"] {
+    for key in [
+        "passed",
+        "washed_away",
+        "deposited",
+        "rejection",
+        "effective_area",
+    ] {
         assert_eq!(again[key], before[key], "{key}");
     }
+    // The effective pore area of a membrane with no particle on it is its porosity, to
+    // the pixels along the pores' edges (diagnostics::effective_area: 2πa × √2 s over
+    // πa², s = a / PIXELS_PER_RADIUS), and it has a row per particles.csv time.
+    let porosity = again["porosity_nominal"].as_f64().unwrap();
+    let open = again["stages"][0]["effective_area_start"]["through"]
+        .as_f64()
+        .unwrap();
+    let bound = 2.0 * 2f64.sqrt() / foulsim::diagnostics::effective_area::PIXELS_PER_RADIUS;
+    assert!(
+        (open / porosity - 1.0).abs() < bound,
+        "{open} vs {porosity}"
+    );
+    let areas = std::fs::read_to_string(dir.join("effective_area.csv")).unwrap();
+    assert!(
+        areas.starts_with("t,feed_side,permeate_side,through\n"),
+        "{areas}"
+    );
+    let times = |text: &str| {
+        text.lines()
+            .skip(1)
+            .map(|l| l.split(',').next().unwrap().to_string())
+            .collect::<std::collections::BTreeSet<_>>()
+    };
+    let frames = std::fs::read_to_string(dir.join("particles.csv")).unwrap();
+    assert_eq!(times(&areas), times(&frames));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -29,8 +29,25 @@ pub struct RegionCounts {
     pub exit_deposit: usize,
 }
 
-/// Counts the particles by region.
-pub fn region_counts(particles: &[Particle], membrane: &MembraneGeometry) -> RegionCounts {
+/// Where a particle is (the rule of the module's head).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Region {
+    Feed,
+    Deposit,
+    Pore,
+    Permeate,
+    ExitDeposit,
+}
+
+impl Region {
+    /// Retained by the membrane: on its feed face, in a pore or on its permeate face.
+    pub fn retained(self) -> bool {
+        matches!(self, Region::Deposit | Region::Pore | Region::ExitDeposit)
+    }
+}
+
+/// The region of each particle, in order.
+pub fn regions(particles: &[Particle], membrane: &MembraneGeometry) -> Vec<Region> {
     let n = particles.len();
     let mut attached = vec![false; n];
     let mut queue = Vec::new();
@@ -58,21 +75,32 @@ pub fn region_counts(particles: &[Particle], membrane: &MembraneGeometry) -> Reg
             }
         }
     }
-    let mut c = RegionCounts::default();
-    for (p, &att) in particles.iter().zip(&attached) {
-        let x = p.position[0];
-        if x > membrane.x1 {
-            if att {
-                c.exit_deposit += 1;
-            } else {
-                c.permeate += 1;
+    particles
+        .iter()
+        .zip(&attached)
+        .map(|(p, &att)| {
+            let x = p.position[0];
+            match (x > membrane.x1, x >= membrane.x0, att) {
+                (true, _, true) => Region::ExitDeposit,
+                (true, _, false) => Region::Permeate,
+                (false, true, _) => Region::Pore,
+                (false, false, true) => Region::Deposit,
+                (false, false, false) => Region::Feed,
             }
-        } else if x >= membrane.x0 {
-            c.pore += 1;
-        } else if att {
-            c.deposit += 1;
-        } else {
-            c.feed += 1;
+        })
+        .collect()
+}
+
+/// Counts the particles by region.
+pub fn region_counts(particles: &[Particle], membrane: &MembraneGeometry) -> RegionCounts {
+    let mut c = RegionCounts::default();
+    for r in regions(particles, membrane) {
+        match r {
+            Region::Feed => c.feed += 1,
+            Region::Deposit => c.deposit += 1,
+            Region::Pore => c.pore += 1,
+            Region::Permeate => c.permeate += 1,
+            Region::ExitDeposit => c.exit_deposit += 1,
         }
     }
     c
