@@ -35,7 +35,7 @@ pub struct StageSummary {
     pub t_end: f64,
     /// Interval-mean flux at the stage's first output row after the flow's start-up (see
     /// `finish`) and at its last, and its largest after the start-up (the J0 of the
-    /// paper's Fig. 15), m/s.
+    /// paper's Fig. 15; in a backwash, the largest reverse flux: the most negative), m/s.
     pub j_start: f64,
     pub j_end: f64,
     pub j_max: f64,
@@ -453,8 +453,9 @@ fn stage_summaries(
             j_end: last.flux_mean,
             j_max: part
                 .iter()
-                .map(|r| r.flux_mean)
-                .fold(f64::NEG_INFINITY, f64::max),
+                .map(|r| r.flux_mean * stage.pressure_factor.signum())
+                .fold(f64::NEG_INFINITY, f64::max)
+                * stage.pressure_factor.signum(),
             rt_end: tmp / (mu * last.flux_mean),
             mode: shape.mode,
             inflection_time: shape.inflection_time,
@@ -731,5 +732,45 @@ mod tests {
             .map(|i| row(f64::from(i), 0, (i % 2) as usize, 1))
             .collect();
         assert_eq!(DepositChange::over(&still, 2.0).location(), "none");
+    }
+
+    #[test]
+    fn a_backwash_stage_takes_its_largest_reverse_flux_as_its_j0() {
+        let mut s = Scenario::default();
+        s.output.every = 1.0;
+        s.stage = vec![
+            crate::config::Stage {
+                name: "filtration".into(),
+                duration: 20.0,
+                pressure_factor: 1.0,
+                feed: true,
+            },
+            crate::config::Stage {
+                name: "backwash".into(),
+                duration: 20.0,
+                pressure_factor: -8.0,
+                feed: false,
+            },
+        ];
+        // The filtration's flux falls from 1 to 0.62, the backwash's rises from −4 to
+        // −5.9 (in size).
+        let rows: Vec<Row> = (0..40)
+            .map(|i| {
+                let (stage, j) = if i < 20 {
+                    ("filtration", 1.0 - 0.02 * f64::from(i))
+                } else {
+                    ("backwash", -4.0 - 0.1 * f64::from(i - 20))
+                };
+                Row {
+                    t: f64::from(i + 1),
+                    stage: stage.into(),
+                    flux_mean: j,
+                    ..Row::default()
+                }
+            })
+            .collect();
+        let (st, _) = stage_summaries(&s, &rows, 1.0, 1.0, 0.0);
+        assert_eq!(st[0].j_max, 1.0);
+        assert!((st[1].j_max + 5.9).abs() < 1e-12, "{}", st[1].j_max);
     }
 }
