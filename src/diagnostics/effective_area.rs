@@ -92,14 +92,8 @@ pub fn effective_area(particles: &[Particle], membrane: &MembraneGeometry) -> Ef
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::diagnostics::existence::lens_area as lens;
     use std::f64::consts::PI;
-
-    /// Area of the lens where two circles of radii r1, r2 at distance d overlap.
-    fn lens(r1: f64, r2: f64, d: f64) -> f64 {
-        let a1 = ((d * d + r1 * r1 - r2 * r2) / (2.0 * d * r1)).acos();
-        let a2 = ((d * d + r2 * r2 - r1 * r1) / (2.0 * d * r2)).acos();
-        r1 * r1 * (a1 - a1.sin() * a1.cos()) + r2 * r2 * (a2 - a2.sin() * a2.cos())
-    }
 
     #[test]
     fn clean_membrane_is_its_porosity_and_particles_cover_their_discs() {

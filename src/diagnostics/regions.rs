@@ -39,13 +39,6 @@ pub enum Region {
     ExitDeposit,
 }
 
-impl Region {
-    /// Retained by the membrane: on its feed face, in a pore or on its permeate face.
-    pub fn retained(self) -> bool {
-        matches!(self, Region::Deposit | Region::Pore | Region::ExitDeposit)
-    }
-}
-
 /// The region of each particle, in order.
 pub fn regions(particles: &[Particle], membrane: &MembraneGeometry) -> Vec<Region> {
     let n = particles.len();
