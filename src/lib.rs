@@ -27,9 +27,11 @@
 //! - [`validation`]: the physics checks of `foulsim validate`; [`references`]: closed forms.
 //! - [`particles`]: contacts, DLVO, lubrication, neighbour search, Newton–Euler.
 //! - [`coupling`]: particles in the fluid (smoothed profiles, momentum exchange).
-//! - [`bench`]: `foulsim bench`.
+//! - [`bench`]: `foulsim bench`; [`compare`]: `foulsim compare` (flux curves of two groups
+//!   of runs and where they cross).
 
 pub mod bench;
+pub mod compare;
 pub mod config;
 pub mod constants;
 pub mod coupling;

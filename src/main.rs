@@ -49,6 +49,31 @@ enum Command {
         /// The run's output directory.
         dir: PathBuf,
     },
+    /// Compare the permeate flux of two groups of runs (e.g. seeds of dm = 3d against
+    /// seeds of 2.5d), as the paper's Fig. 3 compares pore sizes: each run's interval-mean
+    /// flux of one stage, smoothed, each group's mean, against time and against the
+    /// stage's permeate volume, and where they cross (the means, and every pair of runs).
+    /// Writes compare_time.csv, compare_volume.csv, compare.json and two PNG plots.
+    Compare {
+        /// Group A: run output directories.
+        #[arg(required = true)]
+        runs: Vec<PathBuf>,
+        /// Group B: run output directories.
+        #[arg(long, num_args = 1.., required = true, value_name = "DIR")]
+        vs: Vec<PathBuf>,
+        /// The two groups' names in the outputs.
+        #[arg(long, num_args = 2, value_names = ["A", "B"], default_values = ["A", "B"])]
+        labels: Vec<String>,
+        /// The stage compared, by name (default: each run's first stage).
+        #[arg(long)]
+        stage: Option<String>,
+        /// Width of the centred moving mean applied to each run's flux, in s.
+        #[arg(long, default_value_t = 0.25e-6, value_name = "SECONDS")]
+        window: f64,
+        /// Output directory.
+        #[arg(long, default_value = "out/compare")]
+        out: PathBuf,
+    },
     /// List the built-in scenarios.
     Scenarios,
     /// Run the physics checks and print measured against reference (exit 1 on a failure).
@@ -199,6 +224,37 @@ fn execute(command: Command) -> anyhow::Result<ExitCode> {
         Command::Report { dir } => {
             let summary = foulsim::report::report(&dir)?;
             print_summary(&summary, &dir);
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Compare {
+            runs,
+            vs,
+            labels,
+            stage,
+            window,
+            out,
+        } => {
+            use foulsim::compare;
+            if !(window.is_finite() && window >= 0.0) {
+                return Err(anyhow::anyhow!(
+                    "--window {window}: expected a width in seconds, 0 or more (0: no smoothing)"
+                ));
+            }
+            let read = |dirs: &[PathBuf]| -> anyhow::Result<Vec<compare::RunCurve>> {
+                dirs.iter()
+                    .map(|d| compare::run_curve(d, stage.as_deref(), window))
+                    .collect()
+            };
+            let (a, b) = (read(&runs)?, read(&vs)?);
+            let opts = compare::CompareOptions {
+                stage,
+                window,
+                labels: [labels[0].clone(), labels[1].clone()],
+            };
+            let (summary, grids) = compare::compare(&a, &b, &opts)?;
+            compare::write(&out, &summary, &grids)?;
+            print!("{}", compare::describe(&summary, &grids));
+            println!("written to {}", out.display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Scenarios => {

@@ -1,0 +1,408 @@
+//! `foulsim compare`: two groups of runs (say, three seeds of dm = 3d against three of
+//! 2.5d) compared as the paper's Fig. 3 compares pore sizes. Each run's interval-mean
+//! flux of one stage is smoothed (diagnostics::crossing::moving_mean), each group is
+//! averaged on the range all its runs and the other group's cover, against time and
+//! against the stage's permeate volume per area, and the crossings of the two means, and
+//! of every pair of single runs, are listed. The paper's one 8d × 8d section averages four
+//! pores that share a feed; the mean of one-pore runs with different seeds is its analogue
+//! (docs/filtration.md).
+//!
+//! Writes, in the output directory: `compare_time.csv` and `compare_volume.csv` (the grid,
+//! both means and every run's smoothed flux), `compare.json` (the crossings), and
+//! `compare_flux_time.png`, `compare_flux_volume.png`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+use plotters::style::RGBColor;
+use serde::Serialize;
+
+use crate::diagnostics::crossing::{
+    common_grid, crossings, interpolate, mean_on, moving_mean, Crossing,
+};
+use crate::output::plot::{line_plot, Series};
+use crate::output::timeseries;
+
+/// One run's smoothed flux in one stage, against time and against the stage's permeate
+/// volume per area.
+#[derive(Debug, Clone)]
+pub struct RunCurve {
+    pub dir: PathBuf,
+    /// (t in s, J in m/s) at the middle of each output interval.
+    pub time: Vec<(f64, f64)>,
+    /// (V in m, J in m/s) at the same points; `None` where V does not grow (a backwash).
+    pub volume: Option<Vec<(f64, f64)>>,
+}
+
+/// What `compare` was asked.
+#[derive(Debug, Clone)]
+pub struct CompareOptions {
+    /// The stage compared, by name (default: each run's first).
+    pub stage: Option<String>,
+    /// The smoothing window in s.
+    pub window: f64,
+    /// The two groups' names.
+    pub labels: [String; 2],
+}
+
+/// The crossings of one comparison (against time or against volume).
+#[derive(Debug, Clone, Serialize)]
+pub struct Comparison {
+    /// The range every run covers.
+    pub range: [f64; 2],
+    /// Crossings of the two groups' means; "falls below" is A below B after it.
+    pub means: Vec<Crossing>,
+    /// Crossings of every single run of A with every one of B.
+    pub pairs: Vec<PairCrossings>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct PairCrossings {
+    pub a: String,
+    pub b: String,
+    pub crossings: Vec<Crossing>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct CompareSummary {
+    pub stage: Option<String>,
+    pub window: f64,
+    pub labels: [String; 2],
+    pub runs: [Vec<String>; 2],
+    pub time: Comparison,
+    /// `None` where a run's V does not grow in the stage.
+    pub volume: Option<Comparison>,
+}
+
+/// Reads a run's `timeseries.csv` and smooths the stage's flux.
+pub fn run_curve(dir: &Path, stage: Option<&str>, window: f64) -> anyhow::Result<RunCurve> {
+    let path = dir.join("timeseries.csv");
+    anyhow::ensure!(
+        path.is_file(),
+        "{}: no timeseries.csv (expected the output directory of a run)",
+        dir.display()
+    );
+    let rows = timeseries::read(&path)?;
+    let Some(first) = rows.first() else {
+        bail!("{}: timeseries.csv has no rows yet", dir.display());
+    };
+    let name = stage.unwrap_or(&first.stage);
+    let Some(start) = rows.iter().position(|r| r.stage == name) else {
+        let names: Vec<&str> = rows.iter().map(|r| r.stage.as_str()).collect();
+        let mut names = names;
+        names.dedup();
+        bail!(
+            "{}: no stage `{name}` (its stages: {})",
+            dir.display(),
+            names.join(", ")
+        );
+    };
+    // flux_mean is the mean over the interval that ends at the row: place it at the
+    // interval's middle, so runs written at different intervals line up.
+    let (t_before, v_before) = match start {
+        0 => (0.0, 0.0),
+        k => (rows[k - 1].t, rows[k - 1].volume),
+    };
+    let stage_rows: Vec<_> = rows[start..]
+        .iter()
+        .take_while(|r| r.stage == name)
+        .collect();
+    let mut time = Vec::with_capacity(stage_rows.len());
+    let mut volume = Vec::with_capacity(stage_rows.len());
+    let (mut t_prev, mut v_prev) = (t_before, 0.0);
+    for r in &stage_rows {
+        let v = r.volume - v_before;
+        time.push((0.5 * (t_prev + r.t), r.flux_mean));
+        volume.push(0.5 * (v_prev + v));
+        (t_prev, v_prev) = (r.t, v);
+    }
+    let time = moving_mean(&time, window);
+    let grows = volume.windows(2).all(|w| w[1] > w[0]);
+    let volume = grows.then(|| {
+        volume
+            .iter()
+            .zip(&time)
+            .map(|(&v, &(_, j))| (v, j))
+            .collect()
+    });
+    Ok(RunCurve {
+        dir: dir.to_path_buf(),
+        time,
+        volume,
+    })
+}
+
+/// Compares group A with group B.
+pub fn compare(
+    a: &[RunCurve],
+    b: &[RunCurve],
+    opts: &CompareOptions,
+) -> anyhow::Result<(CompareSummary, [Grids; 2])> {
+    anyhow::ensure!(
+        !a.is_empty() && !b.is_empty(),
+        "each group needs at least one run"
+    );
+    let names = |g: &[RunCurve]| {
+        g.iter()
+            .map(|r| r.dir.display().to_string())
+            .collect::<Vec<_>>()
+    };
+    let time_a: Vec<_> = a.iter().map(|r| r.time.clone()).collect();
+    let time_b: Vec<_> = b.iter().map(|r| r.time.clone()).collect();
+    let (time, time_grids) = compare_curves(&time_a, &time_b, a, b)
+        .context("the runs share no range of time in the stage")?;
+    let volume_a: Option<Vec<_>> = a.iter().map(|r| r.volume.clone()).collect();
+    let volume_b: Option<Vec<_>> = b.iter().map(|r| r.volume.clone()).collect();
+    let (volume, volume_grids) = match (volume_a, volume_b) {
+        (Some(va), Some(vb)) => match compare_curves(&va, &vb, a, b) {
+            Some((c, g)) => (Some(c), g),
+            None => (None, Grids::default()),
+        },
+        _ => (None, Grids::default()),
+    };
+    Ok((
+        CompareSummary {
+            stage: opts.stage.clone(),
+            window: opts.window,
+            labels: opts.labels.clone(),
+            runs: [names(a), names(b)],
+            time,
+            volume,
+        },
+        [time_grids, volume_grids],
+    ))
+}
+
+/// The grid, both means and every run on it, for the CSV files and the plots.
+#[derive(Debug, Clone, Default)]
+pub struct Grids {
+    pub x: Vec<f64>,
+    pub mean: [Vec<(f64, f64)>; 2],
+    pub runs: [Vec<Vec<(f64, f64)>>; 2],
+}
+
+fn compare_curves(
+    ca: &[Vec<(f64, f64)>],
+    cb: &[Vec<(f64, f64)>],
+    a: &[RunCurve],
+    b: &[RunCurve],
+) -> Option<(Comparison, Grids)> {
+    let all: Vec<Vec<(f64, f64)>> = ca.iter().chain(cb).cloned().collect();
+    // Finer than any run's own rows, so the grid adds no smoothing of its own.
+    let n = 2 * all.iter().map(Vec::len).max().unwrap_or(1);
+    let grid = common_grid(&all, n)?;
+    let on = |c: &Vec<(f64, f64)>| -> Vec<(f64, f64)> {
+        grid.iter()
+            .map(|&x| (x, interpolate(c, x).unwrap_or(f64::NAN)))
+            .collect()
+    };
+    let mean_a = mean_on(ca, &grid);
+    let mean_b = mean_on(cb, &grid);
+    let runs_a: Vec<_> = ca.iter().map(on).collect();
+    let runs_b: Vec<_> = cb.iter().map(on).collect();
+    let mut pairs = Vec::new();
+    for (ra, pa) in a.iter().zip(&runs_a) {
+        for (rb, pb) in b.iter().zip(&runs_b) {
+            pairs.push(PairCrossings {
+                a: ra.dir.display().to_string(),
+                b: rb.dir.display().to_string(),
+                crossings: crossings(pa, pb),
+            });
+        }
+    }
+    let comparison = Comparison {
+        range: [grid[0], *grid.last()?],
+        means: crossings(&mean_a, &mean_b),
+        pairs,
+    };
+    Some((
+        comparison,
+        Grids {
+            x: grid,
+            mean: [mean_a, mean_b],
+            runs: [runs_a, runs_b],
+        },
+    ))
+}
+
+/// Writes the CSV files, `compare.json` and the plots into `out`.
+pub fn write(out: &Path, summary: &CompareSummary, grids: &[Grids; 2]) -> anyhow::Result<()> {
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let [la, lb] = &summary.labels;
+    for (grids, file, x_name) in [
+        (&grids[0], "compare_time.csv", "t"),
+        (&grids[1], "compare_volume.csv", "permeate_volume"),
+    ] {
+        if grids.x.is_empty() {
+            continue;
+        }
+        let mut w = csv::Writer::from_path(out.join(file))?;
+        let mut header = vec![
+            x_name.to_string(),
+            format!("mean_{la}"),
+            format!("mean_{lb}"),
+        ];
+        for (g, label) in [(0, la), (1, lb)] {
+            header.extend((0..grids.runs[g].len()).map(|k| format!("{label}_{k}")));
+        }
+        w.write_record(&header)?;
+        for (i, &x) in grids.x.iter().enumerate() {
+            let mut rec = vec![
+                format!("{x:.10e}"),
+                format!("{:.10e}", grids.mean[0][i].1),
+                format!("{:.10e}", grids.mean[1][i].1),
+            ];
+            for g in 0..2 {
+                rec.extend(grids.runs[g].iter().map(|r| format!("{:.10e}", r[i].1)));
+            }
+            w.write_record(&rec)?;
+        }
+        w.flush()?;
+    }
+    std::fs::write(
+        out.join("compare.json"),
+        serde_json::to_string_pretty(summary)? + "\n",
+    )?;
+    const LIGHT: [RGBColor; 2] = [RGBColor(158, 202, 225), RGBColor(252, 174, 145)];
+    const DARK: [RGBColor; 2] = [RGBColor(8, 81, 156), RGBColor(165, 15, 21)];
+    for (grids, file, scale, x_label) in [
+        (&grids[0], "compare_flux_time.png", 1e6, "t (µs)"),
+        (&grids[1], "compare_flux_volume.png", 1e6, "V (µm)"),
+    ] {
+        if grids.x.is_empty() {
+            continue;
+        }
+        let labels: Vec<Vec<String>> = (0..2)
+            .map(|g| {
+                (0..grids.runs[g].len())
+                    .map(|k| {
+                        let dir = Path::new(&summary.runs[g][k]);
+                        let name = dir.file_name().map_or(dir.as_os_str(), |n| n);
+                        format!("{} {}", summary.labels[g], name.to_string_lossy())
+                    })
+                    .collect()
+            })
+            .collect();
+        let mean_labels = [
+            format!("{la}: mean of {}", grids.runs[0].len()),
+            format!("{lb}: mean of {}", grids.runs[1].len()),
+        ];
+        let mut series = Vec::new();
+        for g in 0..2 {
+            for (k, r) in grids.runs[g].iter().enumerate() {
+                series.push(Series {
+                    label: &labels[g][k],
+                    points: r.iter().map(|&(x, y)| (x * scale, y)).collect(),
+                    color: LIGHT[g],
+                });
+            }
+        }
+        for g in 0..2 {
+            series.push(Series {
+                label: &mean_labels[g],
+                points: grids.mean[g].iter().map(|&(x, y)| (x * scale, y)).collect(),
+                color: DARK[g],
+            });
+        }
+        line_plot(
+            &out.join(file),
+            &format!("permeate flux: {la} against {lb}"),
+            x_label,
+            "J (m/s)",
+            &series,
+            false,
+        )?;
+    }
+    Ok(())
+}
+
+/// The printed account: both means at each whole µs, then the crossings.
+pub fn describe(summary: &CompareSummary, grids: &[Grids; 2]) -> String {
+    let [la, lb] = &summary.labels;
+    let mut s = String::new();
+    for g in 0..2 {
+        s += &format!(
+            "{}: {} run(s): {}\n",
+            summary.labels[g],
+            summary.runs[g].len(),
+            summary.runs[g].join(", ")
+        );
+    }
+    s += &format!(
+        "stage {}, smoothed over {:.3} µs, common time {:.3} … {:.3} µs\n",
+        summary.stage.as_deref().unwrap_or("(each run's first)"),
+        summary.window * 1e6,
+        summary.time.range[0] * 1e6,
+        summary.time.range[1] * 1e6
+    );
+    let t = &grids[0];
+    let whole: Vec<f64> = (1..)
+        .map(|k| k as f64 * 1e-6)
+        .skip_while(|&x| x < summary.time.range[0])
+        .take_while(|&x| x <= summary.time.range[1])
+        .collect();
+    s += &format!(
+        "{:>8} {:>12} {:>12}\n",
+        "t (µs)",
+        format!("mean {la}"),
+        format!("mean {lb}")
+    );
+    for &x in &whole {
+        s += &format!(
+            "{:>8.1} {:>12.4} {:>12.4}\n",
+            x * 1e6,
+            interpolate(&t.mean[0], x).unwrap_or(f64::NAN),
+            interpolate(&t.mean[1], x).unwrap_or(f64::NAN)
+        );
+    }
+    let list = |c: &[Crossing], unit: &str, scale: f64| -> String {
+        if c.is_empty() {
+            return "none".into();
+        }
+        c.iter()
+            .map(|c| {
+                format!(
+                    "at {:.3} {unit}, J = {:.4} m/s ({la} {} {lb})",
+                    c.x * scale,
+                    c.flux,
+                    if c.a_falls_below {
+                        "falls below"
+                    } else {
+                        "rises above"
+                    }
+                )
+            })
+            .collect::<Vec<_>>()
+            .join("; ")
+    };
+    s += &format!(
+        "crossings of the means in time: {}\n",
+        list(&summary.time.means, "µs", 1e6)
+    );
+    match &summary.volume {
+        Some(v) => {
+            s += &format!(
+                "crossings of the means against permeate volume (0 … {:.3} µm): {}\n",
+                v.range[1] * 1e6,
+                list(&v.means, "µm", 1e6)
+            )
+        }
+        None => {
+            s += "against permeate volume: not compared (the volume does not grow in the stage)\n"
+        }
+    }
+    let crossed = summary
+        .time
+        .pairs
+        .iter()
+        .filter(|p| !p.crossings.is_empty())
+        .count();
+    s += &format!(
+        "single pairs that cross in time: {crossed} of {}\n",
+        summary.time.pairs.len()
+    );
+    for p in &summary.time.pairs {
+        s += &format!("  {} × {}: {}\n", p.a, p.b, list(&p.crossings, "µs", 1e6));
+    }
+    s
+}

@@ -1,0 +1,129 @@
+//! `foulsim compare` on runs whose flux is known in closed form, so that where the means
+//! cross, in time and against the permeate volume, is known exactly.
+
+mod common;
+
+use std::path::Path;
+
+use common::{foulsim, foulsim_ok, fresh_dir};
+
+/// A run directory whose `timeseries.csv` has J(t) = j0 − slope·t in one stage
+/// "filtration", rows every 0.05 µs to 8 µs: each row's flux_mean is J at the middle of
+/// its interval (the interval mean of a linear J) and permeate_volume ∫J dt exactly.
+fn linear_run(dir: &Path, j0: f64, slope: f64) {
+    std::fs::create_dir_all(dir).unwrap();
+    let dt = 0.05e-6;
+    let mut s = String::from("t,stage,flux,permeate_volume,flux_mean\n");
+    for k in 1..=160 {
+        let t = k as f64 * dt;
+        let j = j0 - slope * t;
+        let mid = j0 - slope * (t - 0.5 * dt);
+        let v = j0 * t - 0.5 * slope * t * t;
+        s += &format!("{t:e},filtration,{j:e},{v:e},{mid:e}\n");
+    }
+    std::fs::write(dir.join("timeseries.csv"), s).unwrap();
+}
+
+#[test]
+fn the_means_cross_where_the_closed_form_says() {
+    let root = fresh_dir("compare");
+    // A: J = 0.9 − 1e5 t and 1.1 − 1e5 t (mean 1 − 1e5 t); B: 0.5 and 0.7 (mean 0.6).
+    let dirs: Vec<_> = ["a1", "a2", "b1", "b2"]
+        .iter()
+        .map(|n| root.join(n))
+        .collect();
+    linear_run(&dirs[0], 0.9, 1e5);
+    linear_run(&dirs[1], 1.1, 1e5);
+    linear_run(&dirs[2], 0.5, 0.0);
+    linear_run(&dirs[3], 0.7, 0.0);
+    let d: Vec<&str> = dirs.iter().map(|p| p.to_str().unwrap()).collect();
+    let out = root.join("cmp");
+    let o = foulsim_ok(
+        &[
+            "compare", d[0], d[1], "--vs", d[2], d[3], "--labels", "3d", "2.5d",
+        ],
+        &out,
+    );
+    let text = String::from_utf8_lossy(&o.stdout);
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("compare.json")).unwrap()).unwrap();
+    // In time: 1 − 1e5 t = 0.6 at t = 4 µs. The grid is linear between points and the
+    // smoothing keeps a line a line away from the ends, so only round-off remains.
+    let means = json["time"]["means"].as_array().unwrap();
+    assert_eq!(means.len(), 1, "{text}");
+    let t = means[0]["x"].as_f64().unwrap();
+    assert!((t - 4e-6).abs() < 1e-12, "t = {t}\n{text}");
+    assert!((means[0]["flux"].as_f64().unwrap() - 0.6).abs() < 1e-9);
+    assert_eq!(means[0]["a_falls_below"], true);
+    // Against V: a run's J(V) = √(j0² − 2e5 V), so the mean of A is 0.6 where
+    // √(0.81 − u) + √(1.21 − u) = 1.2, u = 2e5 V: u = 0.81 − (13/30)², V = 3.1111 µm.
+    // The curves are concave in V and sampled on a grid of ~0.01 µm: linear
+    // interpolation across the grid's spacing leaves an error of order 1e-4 relative.
+    let v_exact = (0.81 - (13.0f64 / 30.0).powi(2)) / 2e5;
+    let vm = json["volume"]["means"].as_array().unwrap();
+    assert_eq!(vm.len(), 1, "{text}");
+    let v = vm[0]["x"].as_f64().unwrap();
+    assert!((v / v_exact - 1.0).abs() < 1e-3, "V = {v}, exact {v_exact}");
+    // Single pairs: a1 crosses b1 (0.5) at 4 µs and b2 (0.7) at 2 µs; a2 crosses b1 at
+    // 6 µs and b2 at 4 µs.
+    let pairs = json["time"]["pairs"].as_array().unwrap();
+    let at: Vec<f64> = pairs
+        .iter()
+        .map(|p| p["crossings"][0]["x"].as_f64().unwrap())
+        .collect();
+    for (got, want) in at.iter().zip([4e-6, 2e-6, 6e-6, 4e-6]) {
+        assert!((got - want).abs() < 1e-12, "{at:?}");
+    }
+    for f in [
+        "compare_time.csv",
+        "compare_volume.csv",
+        "compare_flux_time.png",
+        "compare_flux_volume.png",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    assert!(
+        text.contains("crossings of the means in time: at 4.000 µs"),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_directory_without_a_run_is_named_in_the_error() {
+    let root = fresh_dir("compare-bad");
+    let good = root.join("good");
+    linear_run(&good, 0.5, 0.0);
+    let missing = root.join("nothing-here");
+    let o = foulsim(
+        &[
+            "compare",
+            good.to_str().unwrap(),
+            "--vs",
+            missing.to_str().unwrap(),
+        ],
+        &root.join("cmp"),
+    );
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("nothing-here") && err.contains("timeseries.csv"),
+        "{err}"
+    );
+    let o = foulsim(
+        &[
+            "compare",
+            good.to_str().unwrap(),
+            "--vs",
+            good.to_str().unwrap(),
+            "--stage",
+            "backwash",
+        ],
+        &root.join("cmp"),
+    );
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("no stage `backwash`") && err.contains("filtration"),
+        "{err}"
+    );
+}
