@@ -311,14 +311,24 @@ fn ending_at(mut s: Scenario, until: Option<f64>, from: f64) -> anyhow::Result<S
             start * 1e6
         );
     }
-    eprintln!(
-        "stage `{}`: its duration {:.4} µs becomes {:.4} µs, so the run ends at {:.4} µs",
-        s.stage[last].name,
-        s.stage[last].duration * 1e6,
-        (until - start) * 1e6,
-        until * 1e6
-    );
-    s.stage[last].duration = until - start;
+    let duration = until - start;
+    // A repeated `--until` (after an interrupted one) finds the stage already this long.
+    if (duration - s.stage[last].duration).abs() < 0.5 * dt {
+        eprintln!(
+            "stage `{}` already ends at {:.4} µs",
+            s.stage[last].name,
+            until * 1e6
+        );
+    } else {
+        eprintln!(
+            "stage `{}`: its duration {:.4} µs becomes {:.4} µs, so the run ends at {:.4} µs",
+            s.stage[last].name,
+            s.stage[last].duration * 1e6,
+            duration * 1e6,
+            until * 1e6
+        );
+    }
+    s.stage[last].duration = duration;
     s.validate()?;
     Ok(s)
 }
@@ -539,12 +549,15 @@ fn drive(
                 // run's end has one too, from which `resume --until` carries it on.
                 write_checkpoint(&model, &mut st, &mut writers, started, out)?;
                 // The profiles finished so far, readable while the run goes on or after
-                // it was stopped (the checkpoint holds them for the resumed run).
-                st.existence.write_csv(
-                    &out.join("existence.csv"),
-                    grid.h,
-                    model.time + 0.5 * dt,
-                )?;
+                // it was stopped (the checkpoint holds them for the resumed run); the
+                // run's end writes them once, after the loop.
+                if !end_of_run || interrupted {
+                    st.existence.write_csv(
+                        &out.join("existence.csv"),
+                        grid.h,
+                        model.time + 0.5 * dt,
+                    )?;
+                }
                 if interrupted {
                     progress.finish(model.time, j);
                     return Err(Interrupted {
