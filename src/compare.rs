@@ -1,8 +1,8 @@
 //! `foulsim compare`: two groups of runs (say, three seeds of dm = 3d against three of
 //! 2.5d) compared as the paper's Fig. 3 compares pore sizes. Each run's interval-mean
 //! flux of one stage is smoothed (diagnostics::crossing::moving_mean), each group is
-//! averaged on the range all its runs and the other group's cover, against time and
-//! against the stage's permeate volume per area, and the crossings of the two means, and
+//! averaged on the range all its runs and the other group's cover, against the time and
+//! the permeate volume per area since the stage began, and the crossings of the two means, and
 //! of every pair of single runs, are listed. The paper's one 8d × 8d section averages four
 //! pores that share a feed; the mean of one-pore runs with different seeds is its analogue
 //! (docs/filtration.md).
@@ -23,15 +23,16 @@ use crate::diagnostics::crossing::{
 use crate::output::plot::{line_plot, Series};
 use crate::output::timeseries;
 
-/// One run's smoothed flux in one stage, against time and against the stage's permeate
-/// volume per area.
+/// One run's smoothed flux in one stage, against the time since the stage began and
+/// against the permeate volume per area filtered since then.
 #[derive(Debug, Clone)]
 pub struct RunCurve {
     pub dir: PathBuf,
-    /// (t in s, J in m/s) at the middle of each output interval.
+    /// (t since the stage's start in s, J in m/s) at the middle of each output interval.
     pub time: Vec<(f64, f64)>,
-    /// (V in m, J in m/s) at the same points; `None` where V does not grow (a backwash).
-    pub volume: Option<Vec<(f64, f64)>>,
+    /// (V in m, J in m/s) at the same points; `Err` says where V stops growing (a
+    /// backwash, or a pore closed so far that the noise reverses the flux).
+    pub volume: Result<Vec<(f64, f64)>, String>,
 }
 
 /// What `compare` was asked.
@@ -70,8 +71,10 @@ pub struct CompareSummary {
     pub labels: [String; 2],
     pub runs: [Vec<String>; 2],
     pub time: Comparison,
-    /// `None` where a run's V does not grow in the stage.
+    /// `None` where a run's V does not grow in the stage, or the runs share no range.
     pub volume: Option<Comparison>,
+    /// Why the volume was not compared.
+    pub volume_not_compared: Option<String>,
 }
 
 /// Reads a run's `timeseries.csv` and smooths the stage's flux.
@@ -88,8 +91,7 @@ pub fn run_curve(dir: &Path, stage: Option<&str>, window: f64) -> anyhow::Result
     };
     let name = stage.unwrap_or(&first.stage);
     let Some(start) = rows.iter().position(|r| r.stage == name) else {
-        let names: Vec<&str> = rows.iter().map(|r| r.stage.as_str()).collect();
-        let mut names = names;
+        let mut names: Vec<&str> = rows.iter().map(|r| r.stage.as_str()).collect();
         names.dedup();
         bail!(
             "{}: no stage `{name}` (its stages: {})",
@@ -97,34 +99,50 @@ pub fn run_curve(dir: &Path, stage: Option<&str>, window: f64) -> anyhow::Result
             names.join(", ")
         );
     };
-    // flux_mean is the mean over the interval that ends at the row: place it at the
-    // interval's middle, so runs written at different intervals line up.
+    let n = rows[start..].iter().take_while(|r| r.stage == name).count();
+    if rows[start + n..].iter().any(|r| r.stage == name) {
+        bail!(
+            "{}: more than one stage is named `{name}`; compare needs a stage name that appears once",
+            dir.display()
+        );
+    }
+    let stage_rows = &rows[start..start + n];
+    if stage_rows.len() < 2 {
+        bail!(
+            "{}: stage `{name}` has {} row(s) in timeseries.csv; a flux curve needs 2 or more",
+            dir.display(),
+            stage_rows.len()
+        );
+    }
+    // The stage starts where the row before it ends (every stage's last step writes a
+    // row), or at 0. flux_mean is the mean over the interval that ends at its row: place
+    // it at the interval's middle, so runs written at different intervals line up.
     let (t_before, v_before) = match start {
         0 => (0.0, 0.0),
         k => (rows[k - 1].t, rows[k - 1].volume),
     };
-    let stage_rows: Vec<_> = rows[start..]
-        .iter()
-        .take_while(|r| r.stage == name)
-        .collect();
-    let mut time = Vec::with_capacity(stage_rows.len());
-    let mut volume = Vec::with_capacity(stage_rows.len());
-    let (mut t_prev, mut v_prev) = (t_before, 0.0);
-    for r in &stage_rows {
-        let v = r.volume - v_before;
-        time.push((0.5 * (t_prev + r.t), r.flux_mean));
+    let mut time = Vec::with_capacity(n);
+    let mut volume = Vec::with_capacity(n);
+    let (mut t_prev, mut v_prev) = (0.0, 0.0);
+    for r in stage_rows {
+        let (t, v) = (r.t - t_before, r.volume - v_before);
+        time.push((0.5 * (t_prev + t), r.flux_mean));
         volume.push(0.5 * (v_prev + v));
-        (t_prev, v_prev) = (r.t, v);
+        (t_prev, v_prev) = (t, v);
     }
     let time = moving_mean(&time, window);
-    let grows = volume.windows(2).all(|w| w[1] > w[0]);
-    let volume = grows.then(|| {
-        volume
+    let volume = match volume.windows(2).position(|w| w[1] <= w[0]) {
+        Some(k) => Err(format!(
+            "{}: the permeate volume does not grow at t = {:.4} µs into stage `{name}`",
+            dir.display(),
+            time[k + 1].0 * 1e6
+        )),
+        None => Ok(volume
             .iter()
             .zip(&time)
             .map(|(&v, &(_, j))| (v, j))
-            .collect()
-    });
+            .collect()),
+    };
     Ok(RunCurve {
         dir: dir.to_path_buf(),
         time,
@@ -142,6 +160,12 @@ pub fn compare(
         !a.is_empty() && !b.is_empty(),
         "each group needs at least one run"
     );
+    anyhow::ensure!(
+        opts.labels[0] != opts.labels[1],
+        "--labels {} {}: expected two different names (they name the CSV columns)",
+        opts.labels[0],
+        opts.labels[1]
+    );
     let names = |g: &[RunCurve]| {
         g.iter()
             .map(|r| r.dir.display().to_string())
@@ -151,14 +175,18 @@ pub fn compare(
     let time_b: Vec<_> = b.iter().map(|r| r.time.clone()).collect();
     let (time, time_grids) = compare_curves(&time_a, &time_b, a, b)
         .context("the runs share no range of time in the stage")?;
-    let volume_a: Option<Vec<_>> = a.iter().map(|r| r.volume.clone()).collect();
-    let volume_b: Option<Vec<_>> = b.iter().map(|r| r.volume.clone()).collect();
-    let (volume, volume_grids) = match (volume_a, volume_b) {
-        (Some(va), Some(vb)) => match compare_curves(&va, &vb, a, b) {
-            Some((c, g)) => (Some(c), g),
-            None => (None, Grids::default()),
+    let volume_a: Result<Vec<_>, String> = a.iter().map(|r| r.volume.clone()).collect();
+    let volume_b: Result<Vec<_>, String> = b.iter().map(|r| r.volume.clone()).collect();
+    let (volume, volume_grids, volume_not_compared) = match (volume_a, volume_b) {
+        (Ok(va), Ok(vb)) => match compare_curves(&va, &vb, a, b) {
+            Some((c, g)) => (Some(c), g, None),
+            None => (
+                None,
+                Grids::default(),
+                Some("the runs share no range of permeate volume".to_string()),
+            ),
         },
-        _ => (None, Grids::default()),
+        (Err(e), _) | (_, Err(e)) => (None, Grids::default(), Some(e)),
     };
     Ok((
         CompareSummary {
@@ -168,6 +196,7 @@ pub fn compare(
             runs: [names(a), names(b)],
             time,
             volume,
+            volume_not_compared,
         },
         [time_grids, volume_grids],
     ))
@@ -266,8 +295,18 @@ pub fn write(out: &Path, summary: &CompareSummary, grids: &[Grids; 2]) -> anyhow
     const LIGHT: [RGBColor; 2] = [RGBColor(158, 202, 225), RGBColor(252, 174, 145)];
     const DARK: [RGBColor; 2] = [RGBColor(8, 81, 156), RGBColor(165, 15, 21)];
     for (grids, file, scale, x_label) in [
-        (&grids[0], "compare_flux_time.png", 1e6, "t (µs)"),
-        (&grids[1], "compare_flux_volume.png", 1e6, "V (µm)"),
+        (
+            &grids[0],
+            "compare_flux_time.png",
+            1e6,
+            "t since the stage began (µs)",
+        ),
+        (
+            &grids[1],
+            "compare_flux_volume.png",
+            1e6,
+            "V since the stage began (µm)",
+        ),
     ] {
         if grids.x.is_empty() {
             continue;
@@ -329,7 +368,7 @@ pub fn describe(summary: &CompareSummary, grids: &[Grids; 2]) -> String {
         );
     }
     s += &format!(
-        "stage {}, smoothed over {:.3} µs, common time {:.3} … {:.3} µs\n",
+        "stage {}, smoothed over {:.3} µs, common time since the stage began {:.3} … {:.3} µs\n",
         summary.stage.as_deref().unwrap_or("(each run's first)"),
         summary.window * 1e6,
         summary.time.range[0] * 1e6,
@@ -382,13 +421,17 @@ pub fn describe(summary: &CompareSummary, grids: &[Grids; 2]) -> String {
     match &summary.volume {
         Some(v) => {
             s += &format!(
-                "crossings of the means against permeate volume (0 … {:.3} µm): {}\n",
+                "crossings of the means against permeate volume ({:.3} … {:.3} µm): {}\n",
+                v.range[0] * 1e6,
                 v.range[1] * 1e6,
                 list(&v.means, "µm", 1e6)
             )
         }
         None => {
-            s += "against permeate volume: not compared (the volume does not grow in the stage)\n"
+            s += &format!(
+                "against permeate volume: not compared ({})\n",
+                summary.volume_not_compared.as_deref().unwrap_or("no range")
+            )
         }
     }
     let crossed = summary

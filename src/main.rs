@@ -52,8 +52,10 @@ enum Command {
     /// Compare the permeate flux of two groups of runs (e.g. seeds of dm = 3d against
     /// seeds of 2.5d), as the paper's Fig. 3 compares pore sizes: each run's interval-mean
     /// flux of one stage, smoothed, each group's mean, against time and against the
-    /// stage's permeate volume, and where they cross (the means, and every pair of runs).
-    /// Writes compare_time.csv, compare_volume.csv, compare.json and two PNG plots.
+    /// stage's permeate volume (both counted from the stage's start), and where they cross
+    /// (the means, and every pair of runs). Writes compare_time.csv, compare_volume.csv,
+    /// compare.json and two PNG plots. Give group A first: every directory after --vs is
+    /// group B's.
     Compare {
         /// Group A: run output directories.
         #[arg(required = true)]

@@ -58,12 +58,12 @@ fn the_means_cross_where_the_closed_form_says() {
     // Against V: a run's J(V) = √(j0² − 2e5 V), so the mean of A is 0.6 where
     // √(0.81 − u) + √(1.21 − u) = 1.2, u = 2e5 V: u = 0.81 − (13/30)², V = 3.1111 µm.
     // The curves are concave in V and sampled on a grid of ~0.01 µm: linear
-    // interpolation across the grid's spacing leaves an error of order 1e-4 relative.
+    // interpolation across the grid's spacing leaves ~2e-5 relative.
     let v_exact = (0.81 - (13.0f64 / 30.0).powi(2)) / 2e5;
     let vm = json["volume"]["means"].as_array().unwrap();
     assert_eq!(vm.len(), 1, "{text}");
     let v = vm[0]["x"].as_f64().unwrap();
-    assert!((v / v_exact - 1.0).abs() < 1e-3, "V = {v}, exact {v_exact}");
+    assert!((v / v_exact - 1.0).abs() < 1e-4, "V = {v}, exact {v_exact}");
     // Single pairs: a1 crosses b1 (0.5) at 4 µs and b2 (0.7) at 2 µs; a2 crosses b1 at
     // 6 µs and b2 at 4 µs.
     let pairs = json["time"]["pairs"].as_array().unwrap();
@@ -86,6 +86,83 @@ fn the_means_cross_where_the_closed_form_says() {
         text.contains("crossings of the means in time: at 4.000 µs"),
         "{text}"
     );
+}
+
+/// A run of two stages: "warm-up" of `t_warm` at J = 0.3 (rows every 0.1 µs), then
+/// "filtration" with J = j0 − slope·τ, τ the time since its start, for 8 µs, rows every
+/// `every`.
+fn two_stage_run(dir: &Path, t_warm: f64, every: f64, j0: f64, slope: f64) {
+    std::fs::create_dir_all(dir).unwrap();
+    let mut s = String::from("t,stage,flux,permeate_volume,flux_mean\n");
+    let rows = (t_warm / 0.1e-6).round() as usize;
+    for k in 1..=rows {
+        let t = k as f64 * 0.1e-6;
+        s += &format!("{t:e},warm-up,0.3,{:e},0.3\n", 0.3 * t);
+    }
+    let v0 = 0.3 * t_warm;
+    for k in 1..=(8e-6 / every).round() as usize {
+        let tau = k as f64 * every;
+        let mid = j0 - slope * (tau - 0.5 * every);
+        let v = v0 + j0 * tau - 0.5 * slope * tau * tau;
+        s += &format!("{:e},filtration,{mid:e},{v:e},{mid:e}\n", t_warm + tau);
+    }
+    std::fs::write(dir.join("timeseries.csv"), s).unwrap();
+}
+
+#[test]
+fn a_later_stage_of_runs_written_differently_lines_up_from_its_start() {
+    let root = fresh_dir("compare-stage");
+    // A: 0.9 and 1.1 − 1e5 τ after 1 µs of warm-up, rows every 0.05 µs; B: 0.51 and 0.71
+    // after 0.5 µs, rows every 0.04 µs. The means cross at τ = 3.9 µs, between the grid's
+    // points (the grid starts at 0.025 µs with a spacing of 0.019875 µs).
+    let dirs: Vec<_> = ["a1", "a2", "b1", "b2"]
+        .iter()
+        .map(|n| root.join(n))
+        .collect();
+    two_stage_run(&dirs[0], 1e-6, 0.05e-6, 0.9, 1e5);
+    two_stage_run(&dirs[1], 1e-6, 0.05e-6, 1.1, 1e5);
+    two_stage_run(&dirs[2], 0.5e-6, 0.04e-6, 0.51, 0.0);
+    two_stage_run(&dirs[3], 0.5e-6, 0.04e-6, 0.71, 0.0);
+    let d: Vec<&str> = dirs.iter().map(|p| p.to_str().unwrap()).collect();
+    let out = root.join("cmp");
+    let o = foulsim_ok(
+        &[
+            "compare",
+            d[0],
+            d[1],
+            "--vs",
+            d[2],
+            d[3],
+            "--stage",
+            "filtration",
+        ],
+        &out,
+    );
+    let text = String::from_utf8_lossy(&o.stdout);
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("compare.json")).unwrap()).unwrap();
+    let means = json["time"]["means"].as_array().unwrap();
+    assert_eq!(means.len(), 1, "{text}");
+    let t = means[0]["x"].as_f64().unwrap();
+    assert!((t - 3.9e-6).abs() < 1e-12, "τ = {t}\n{text}");
+    // Against the stage's own V: the mean of √(0.81 − u) and √(1.21 − u) is 0.61 where
+    // their sum s = 1.22 and difference 0.4/s, u = 2e5 V. Tolerance: the grid's linear
+    // interpolation of the concave J(V) leaves ~2e-5 relative (a V counted from the run's
+    // start instead would be off by the warm-up's 0.15–0.3 µm, 5–10 %).
+    let p = 0.5 * (1.22 - 0.4 / 1.22);
+    let v_exact = (0.81 - p * p) / 2e5;
+    let vm = json["volume"]["means"].as_array().unwrap();
+    assert_eq!(vm.len(), 1, "{text}");
+    let v = vm[0]["x"].as_f64().unwrap();
+    assert!((v / v_exact - 1.0).abs() < 1e-4, "V = {v}, exact {v_exact}");
+    // Each pair crosses once: a1 with b1 at 3.9, with b2 at 1.9; a2 at 5.9 and 3.9 µs.
+    let pairs = json["time"]["pairs"].as_array().unwrap();
+    for (p, want) in pairs.iter().zip([3.9e-6, 1.9e-6, 5.9e-6, 3.9e-6]) {
+        let c = p["crossings"].as_array().unwrap();
+        assert_eq!(c.len(), 1, "{p}");
+        let got = c[0]["x"].as_f64().unwrap();
+        assert!((got - want).abs() < 1e-12, "{got} against {want}");
+    }
 }
 
 #[test]

@@ -12,18 +12,16 @@
 /// outside its range.
 pub fn interpolate(points: &[(f64, f64)], x: f64) -> Option<f64> {
     let (first, last) = (points.first()?, points.last()?);
-    if x < first.0 || x > last.0 {
+    if !(first.0..=last.0).contains(&x) {
         return None;
     }
-    // The first point at or beyond x; x ≥ first.0, so k ≥ 1 unless x is the first point.
+    // The first point at or beyond x: k = 0 only where x is the first point; otherwise
+    // points[k - 1].0 < x ≤ points[k].0, so the division is by a positive width.
     let k = points.partition_point(|p| p.0 < x);
     if k == 0 {
         return Some(first.1);
     }
     let (a, b) = (points[k - 1], points[k]);
-    if b.0 == a.0 {
-        return Some(b.1);
-    }
     Some(a.1 + (b.1 - a.1) * (x - a.0) / (b.0 - a.0))
 }
 
@@ -31,8 +29,13 @@ pub fn interpolate(points: &[(f64, f64)], x: f64) -> Option<f64> {
 /// becomes the mean of the points within ±window/2 of it (itself included). With thermal
 /// fluctuations a one-pore flux jitters by a few % from interval to interval; without the
 /// smoothing that jitter makes crossings where two curves run close.
+///
+/// Points spaced by a whole fraction of the half-window (0.1 µs rows, a 0.2 µs window)
+/// sit on its edges up to round-off; a relative margin of 1e-9 takes both in, so the
+/// window stays centred.
 pub fn moving_mean(points: &[(f64, f64)], window: f64) -> Vec<(f64, f64)> {
-    let half = 0.5 * window;
+    assert!(window >= 0.0, "a window of {window}: expected 0 or more");
+    let half = 0.5 * window * (1.0 + 1e-9);
     let (mut lo, mut hi, mut sum) = (0usize, 0usize, 0.0f64);
     points
         .iter()
@@ -77,9 +80,16 @@ pub fn common_grid(curves: &[Vec<(f64, f64)>], n: usize) -> Option<Vec<f64>> {
     if !(lo.is_finite() && hi.is_finite()) || lo >= hi || n == 0 {
         return None;
     }
+    // The last point is hi itself: lo + (hi − lo)·n/n may round past it.
     Some(
         (0..=n)
-            .map(|k| lo + (hi - lo) * k as f64 / n as f64)
+            .map(|k| {
+                if k == n {
+                    hi
+                } else {
+                    lo + (hi - lo) * k as f64 / n as f64
+                }
+            })
             .collect(),
     )
 }
@@ -97,19 +107,19 @@ pub struct Crossing {
 
 /// The crossings of `a` and `b`, two curves sampled at the same x (the same grid).
 /// A point where the two are equal counts once, as a crossing only if the sign of the
-/// difference on its two sides differs (a touch is not a crossing).
+/// difference on its two sides differs (a touch is not a crossing). A point where either
+/// is not finite breaks the curve: no crossing is placed across it.
 pub fn crossings(a: &[(f64, f64)], b: &[(f64, f64)]) -> Vec<Crossing> {
     assert_eq!(a.len(), b.len(), "curves on one grid");
-    let diff: Vec<(f64, f64)> = a
-        .iter()
-        .zip(b)
-        .filter(|(p, q)| p.1.is_finite() && q.1.is_finite())
-        .map(|(p, q)| (p.0, p.1 - q.1))
-        .collect();
+    let diff: Vec<(f64, f64)> = a.iter().zip(b).map(|(p, q)| (p.0, p.1 - q.1)).collect();
     let mut out = Vec::new();
-    // The last nonzero difference and its point.
+    // The last nonzero difference and its point, since the last break.
     let mut prev: Option<(usize, f64)> = None;
     for (k, &(_, d)) in diff.iter().enumerate() {
+        if !d.is_finite() {
+            prev = None;
+            continue;
+        }
         if d == 0.0 {
             continue;
         }
@@ -167,6 +177,42 @@ mod tests {
             .collect();
         for &(_, y) in &moving_mean(&j, 2.0)[1..8] {
             assert!((y - 5.0).abs() <= 1.0 / 3.0 + 1e-12, "{y}");
+        }
+    }
+
+    #[test]
+    fn moving_mean_stays_centred_when_the_window_edges_meet_rows() {
+        // Rows at the middles of 0.1 µs intervals, written as a run writes them, and a
+        // 0.2 µs window: every inner window must hold three points, so a line stays a line.
+        let c: Vec<(f64, f64)> = (0..80)
+            .map(|k| {
+                let t: f64 = format!("{:.6e}", (k as f64 + 0.5) * 0.1e-6)
+                    .parse()
+                    .unwrap();
+                (t, 1.0 - 1e5 * t)
+            })
+            .collect();
+        for &(x, y) in &moving_mean(&c, 0.2e-6)[1..79] {
+            assert_relative_eq!(y, 1.0 - 1e5 * x, epsilon = 1e-12);
+        }
+    }
+
+    #[test]
+    fn a_gap_breaks_a_curve_and_the_grid_ends_at_the_common_end() {
+        let grid: Vec<f64> = (0..=4).map(|k| k as f64).collect();
+        let mut a: Vec<(f64, f64)> = grid.iter().map(|&t| (t, 2.0 - t)).collect();
+        a[2].1 = f64::NAN;
+        let zero: Vec<(f64, f64)> = grid.iter().map(|&t| (t, 0.0)).collect();
+        assert!(
+            crossings(&a, &zero).is_empty(),
+            "no crossing across the gap"
+        );
+        // Ends that lo + (hi − lo)·n/n would round past.
+        let (lo, hi) = (0.123456789e-6, 7.987654321e-6);
+        for n in [97, 320, 1001] {
+            let g = common_grid(&[vec![(lo, 0.0), (hi, 0.0)]], n).unwrap();
+            assert_eq!(*g.last().unwrap(), hi);
+            assert_eq!(g.len(), n + 1);
         }
     }
 
