@@ -18,7 +18,7 @@ use plotters::style::RGBColor;
 use serde::Serialize;
 
 use crate::diagnostics::crossing::{
-    common_grid, crossings, interpolate, mean_on, moving_mean, Crossing,
+    common_grid, crossings, interpolate, moving_mean, on_grid, pointwise_mean, Crossing,
 };
 use crate::output::plot::{line_plot, Series};
 use crate::output::timeseries;
@@ -216,19 +216,14 @@ fn compare_curves(
     a: &[RunCurve],
     b: &[RunCurve],
 ) -> Option<(Comparison, Grids)> {
-    let all: Vec<Vec<(f64, f64)>> = ca.iter().chain(cb).cloned().collect();
+    let all: Vec<&[(f64, f64)]> = ca.iter().chain(cb).map(Vec::as_slice).collect();
     // Finer than any run's own rows, so the grid adds no smoothing of its own.
-    let n = 2 * all.iter().map(Vec::len).max().unwrap_or(1);
+    let n = 2 * all.iter().map(|c| c.len()).max().unwrap_or(1);
     let grid = common_grid(&all, n)?;
-    let on = |c: &Vec<(f64, f64)>| -> Vec<(f64, f64)> {
-        grid.iter()
-            .map(|&x| (x, interpolate(c, x).unwrap_or(f64::NAN)))
-            .collect()
-    };
-    let mean_a = mean_on(ca, &grid);
-    let mean_b = mean_on(cb, &grid);
-    let runs_a: Vec<_> = ca.iter().map(on).collect();
-    let runs_b: Vec<_> = cb.iter().map(on).collect();
+    let runs_a: Vec<_> = ca.iter().map(|c| on_grid(c, &grid)).collect();
+    let runs_b: Vec<_> = cb.iter().map(|c| on_grid(c, &grid)).collect();
+    let mean_a = pointwise_mean(&runs_a);
+    let mean_b = pointwise_mean(&runs_b);
     let mut pairs = Vec::new();
     for (ra, pa) in a.iter().zip(&runs_a) {
         for (rb, pb) in b.iter().zip(&runs_b) {

@@ -7,46 +7,56 @@ use std::path::Path;
 
 use common::{foulsim, foulsim_ok, fresh_dir};
 
-/// A run directory whose `timeseries.csv` has J(t) = j0 − slope·t in one stage
-/// "filtration", rows every 0.05 µs to 8 µs: each row's flux_mean is J at the middle of
-/// its interval (the interval mean of a linear J) and permeate_volume ∫J dt exactly.
+/// A run in one stage "filtration" (`filtration_run` without a warm-up): J(t) =
+/// j0 − slope·t, rows every 0.05 µs to 8 µs.
 fn linear_run(dir: &Path, j0: f64, slope: f64) {
-    std::fs::create_dir_all(dir).unwrap();
-    let dt = 0.05e-6;
-    let mut s = String::from("t,stage,flux,permeate_volume,flux_mean\n");
-    for k in 1..=160 {
-        let t = k as f64 * dt;
-        let j = j0 - slope * t;
-        let mid = j0 - slope * (t - 0.5 * dt);
-        let v = j0 * t - 0.5 * slope * t * t;
-        s += &format!("{t:e},filtration,{j:e},{v:e},{mid:e}\n");
-    }
-    std::fs::write(dir.join("timeseries.csv"), s).unwrap();
+    filtration_run(dir, 0.0, 0.05e-6, j0, slope);
 }
 
-#[test]
-fn the_means_cross_where_the_closed_form_says() {
-    let root = fresh_dir("compare");
-    // A: J = 0.9 − 1e5 t and 1.1 − 1e5 t (mean 1 − 1e5 t); B: 0.5 and 0.7 (mean 0.6).
+/// Runs a1, a2 (group A) and b1, b2 (group B) in `root`, written by `make(dir, k)`, through
+/// `foulsim compare a1 a2 --vs b1 b2 extra…`: its printout and compare.json (and each of
+/// its other files must be there).
+fn compare_four(
+    root: &Path,
+    make: impl Fn(&Path, usize),
+    extra: &[&str],
+) -> (String, serde_json::Value) {
     let dirs: Vec<_> = ["a1", "a2", "b1", "b2"]
         .iter()
         .map(|n| root.join(n))
         .collect();
-    linear_run(&dirs[0], 0.9, 1e5);
-    linear_run(&dirs[1], 1.1, 1e5);
-    linear_run(&dirs[2], 0.5, 0.0);
-    linear_run(&dirs[3], 0.7, 0.0);
+    for (k, d) in dirs.iter().enumerate() {
+        make(d, k);
+    }
     let d: Vec<&str> = dirs.iter().map(|p| p.to_str().unwrap()).collect();
+    let mut args = vec!["compare", d[0], d[1], "--vs", d[2], d[3]];
+    args.extend_from_slice(extra);
     let out = root.join("cmp");
-    let o = foulsim_ok(
-        &[
-            "compare", d[0], d[1], "--vs", d[2], d[3], "--labels", "3d", "2.5d",
-        ],
-        &out,
-    );
-    let text = String::from_utf8_lossy(&o.stdout);
-    let json: serde_json::Value =
+    let o = foulsim_ok(&args, &out);
+    for f in [
+        "compare_time.csv",
+        "compare_volume.csv",
+        "compare_flux_time.png",
+        "compare_flux_volume.png",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let json =
         serde_json::from_str(&std::fs::read_to_string(out.join("compare.json")).unwrap()).unwrap();
+    (String::from_utf8_lossy(&o.stdout).into_owned(), json)
+}
+
+#[test]
+fn the_means_cross_where_the_closed_form_says() {
+    // A: J = 0.9 − 1e5 t and 1.1 − 1e5 t (mean 1 − 1e5 t); B: 0.5 and 0.7 (mean 0.6).
+    let (text, json) = compare_four(
+        &fresh_dir("compare"),
+        |dir, k| {
+            let (j0, slope) = [(0.9, 1e5), (1.1, 1e5), (0.5, 0.0), (0.7, 0.0)][k];
+            linear_run(dir, j0, slope)
+        },
+        &["--labels", "3d", "2.5d"],
+    );
     // In time: 1 − 1e5 t = 0.6 at t = 4 µs. The grid is linear between points and the
     // smoothing keeps a line a line away from the ends, so only round-off remains.
     let means = json["time"]["means"].as_array().unwrap();
@@ -74,24 +84,16 @@ fn the_means_cross_where_the_closed_form_says() {
     for (got, want) in at.iter().zip([4e-6, 2e-6, 6e-6, 4e-6]) {
         assert!((got - want).abs() < 1e-12, "{at:?}");
     }
-    for f in [
-        "compare_time.csv",
-        "compare_volume.csv",
-        "compare_flux_time.png",
-        "compare_flux_volume.png",
-    ] {
-        assert!(out.join(f).is_file(), "{f} missing");
-    }
     assert!(
         text.contains("crossings of the means in time: at 4.000 µs"),
         "{text}"
     );
 }
 
-/// A run of two stages: "warm-up" of `t_warm` at J = 0.3 (rows every 0.1 µs), then
+/// A run of two stages: "warm-up" of `t_warm` at J = 0.3 (rows every 0.1 µs; none for 0), then
 /// "filtration" with J = j0 − slope·τ, τ the time since its start, for 8 µs, rows every
 /// `every`.
-fn two_stage_run(dir: &Path, t_warm: f64, every: f64, j0: f64, slope: f64) {
+fn filtration_run(dir: &Path, t_warm: f64, every: f64, j0: f64, slope: f64) {
     std::fs::create_dir_all(dir).unwrap();
     let mut s = String::from("t,stage,flux,permeate_volume,flux_mean\n");
     let rows = (t_warm / 0.1e-6).round() as usize;
@@ -111,36 +113,22 @@ fn two_stage_run(dir: &Path, t_warm: f64, every: f64, j0: f64, slope: f64) {
 
 #[test]
 fn a_later_stage_of_runs_written_differently_lines_up_from_its_start() {
-    let root = fresh_dir("compare-stage");
     // A: 0.9 and 1.1 − 1e5 τ after 1 µs of warm-up, rows every 0.05 µs; B: 0.51 and 0.71
     // after 0.5 µs, rows every 0.04 µs. The means cross at τ = 3.9 µs, between the grid's
     // points (the grid starts at 0.025 µs with a spacing of 0.019875 µs).
-    let dirs: Vec<_> = ["a1", "a2", "b1", "b2"]
-        .iter()
-        .map(|n| root.join(n))
-        .collect();
-    two_stage_run(&dirs[0], 1e-6, 0.05e-6, 0.9, 1e5);
-    two_stage_run(&dirs[1], 1e-6, 0.05e-6, 1.1, 1e5);
-    two_stage_run(&dirs[2], 0.5e-6, 0.04e-6, 0.51, 0.0);
-    two_stage_run(&dirs[3], 0.5e-6, 0.04e-6, 0.71, 0.0);
-    let d: Vec<&str> = dirs.iter().map(|p| p.to_str().unwrap()).collect();
-    let out = root.join("cmp");
-    let o = foulsim_ok(
-        &[
-            "compare",
-            d[0],
-            d[1],
-            "--vs",
-            d[2],
-            d[3],
-            "--stage",
-            "filtration",
-        ],
-        &out,
+    let (text, json) = compare_four(
+        &fresh_dir("compare-stage"),
+        |dir, k| {
+            let (t_warm, every) = if k < 2 {
+                (1e-6, 0.05e-6)
+            } else {
+                (0.5e-6, 0.04e-6)
+            };
+            let (j0, slope) = [(0.9, 1e5), (1.1, 1e5), (0.51, 0.0), (0.71, 0.0)][k];
+            filtration_run(dir, t_warm, every, j0, slope)
+        },
+        &["--stage", "filtration"],
     );
-    let text = String::from_utf8_lossy(&o.stdout);
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("compare.json")).unwrap()).unwrap();
     let means = json["time"]["means"].as_array().unwrap();
     assert_eq!(means.len(), 1, "{text}");
     let t = means[0]["x"].as_f64().unwrap();

@@ -53,29 +53,34 @@ pub fn moving_mean(points: &[(f64, f64)], window: f64) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// The mean of `curves` at each x of `grid` (every curve must cover the grid).
-pub fn mean_on(curves: &[Vec<(f64, f64)>], grid: &[f64]) -> Vec<(f64, f64)> {
+/// `curve` at each x of `grid` (NaN where it does not reach).
+pub fn on_grid(curve: &[(f64, f64)], grid: &[f64]) -> Vec<(f64, f64)> {
     grid.iter()
-        .map(|&x| {
-            let sum: f64 = curves
-                .iter()
-                .map(|c| interpolate(c, x).unwrap_or(f64::NAN))
-                .sum();
-            (x, sum / curves.len() as f64)
+        .map(|&x| (x, interpolate(curve, x).unwrap_or(f64::NAN)))
+        .collect()
+}
+
+/// The pointwise mean of curves already on one grid (`on_grid`).
+pub fn pointwise_mean(on_one_grid: &[Vec<(f64, f64)>]) -> Vec<(f64, f64)> {
+    let n = on_one_grid.len() as f64;
+    (0..on_one_grid.first().map_or(0, Vec::len))
+        .map(|i| {
+            let sum: f64 = on_one_grid.iter().map(|c| c[i].1).sum();
+            (on_one_grid[0][i].0, sum / n)
         })
         .collect()
 }
 
 /// `n` + 1 evenly spaced points from the largest first x to the smallest last x of
 /// `curves`: the range every curve covers. `None` when they share no range.
-pub fn common_grid(curves: &[Vec<(f64, f64)>], n: usize) -> Option<Vec<f64>> {
+pub fn common_grid<C: AsRef<[(f64, f64)]>>(curves: &[C], n: usize) -> Option<Vec<f64>> {
     let lo = curves
         .iter()
-        .map(|c| c.first().map_or(f64::INFINITY, |p| p.0))
+        .map(|c| c.as_ref().first().map_or(f64::INFINITY, |p| p.0))
         .fold(f64::NEG_INFINITY, f64::max);
     let hi = curves
         .iter()
-        .map(|c| c.last().map_or(f64::NEG_INFINITY, |p| p.0))
+        .map(|c| c.as_ref().last().map_or(f64::NEG_INFINITY, |p| p.0))
         .fold(f64::INFINITY, f64::min);
     if !(lo.is_finite() && hi.is_finite()) || lo >= hi || n == 0 {
         return None;
@@ -254,7 +259,7 @@ mod tests {
         let b = vec![(0.5, 1.0), (3.0, 1.0)];
         let grid = common_grid(&[a.clone(), b.clone()], 3).unwrap();
         assert_eq!(grid, vec![0.5, 1.0, 1.5, 2.0]);
-        let m = mean_on(&[a.clone(), b.clone()], &grid);
+        let m = pointwise_mean(&[on_grid(&a, &grid), on_grid(&b, &grid)]);
         for &(x, y) in &m {
             assert_relative_eq!(y, 0.5 * (x + 1.0), epsilon = 1e-12);
         }
