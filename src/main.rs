@@ -436,5 +436,32 @@ fn print_summary(summary: &foulsim::simulation::Summary, dir: &std::path::Path) 
             )),
             st.deposit_location
         );
+        if let Some(b) = &st.blocking_laws {
+            println!("  {}", describe_blocking_laws(b));
+        }
     }
+}
+
+/// One line on Hermia's exponent of a stage and of its halves, and the best named law.
+fn describe_blocking_laws(b: &foulsim::diagnostics::blocking_laws::BlockingLaws) -> String {
+    let exponent = |e: &Option<foulsim::diagnostics::blocking_laws::HermiaExponent>| {
+        e.map_or("—".to_string(), |e| {
+            format!("{:.2} [{:.2}, {:.2}]", e.n, e.range[0], e.range[1])
+        })
+    };
+    let best = b
+        .laws
+        .iter()
+        .find(|l| l.law == b.best_law)
+        .map_or(String::new(), |l| {
+            format!(" (rms {:.1} % of J)", 100.0 * l.relative_rms)
+        });
+    format!(
+        "Hermia's exponent n of J(V) (2 complete blocking, 1.5 standard, 1 intermediate, 0 cake): {} over the stage, {} then {} over its halves; best named law: {}{}",
+        exponent(&b.exponent),
+        exponent(&b.first_half),
+        exponent(&b.second_half),
+        b.best_law,
+        best
+    )
 }

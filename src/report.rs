@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::setup::Setup;
 use crate::config::{parse_scenario, Scenario};
+use crate::diagnostics::blocking_laws::{self, BlockingLaws};
 use crate::diagnostics::effective_area::{effective_area, EffectiveArea};
 use crate::diagnostics::fouling::{classify, smoothing_window};
 use crate::diagnostics::regions::{region_counts, RegionCounts};
@@ -58,6 +59,9 @@ pub struct StageSummary {
     /// "none" (no region gained a particle). The mode reads Rt's shape only; this says
     /// whether a concave-down Rt ("cake") comes with a feed-side deposit.
     pub deposit_location: String,
+    /// Hermia's blocking laws fitted to J(V) over the rows the mode reads
+    /// (diagnostics::blocking_laws); null in a backwash or with fewer than 5 rows.
+    pub blocking_laws: Option<BlockingLaws>,
     /// Effective pore area (diagnostics::effective_area) at the stage's start and end:
     /// the `particles.csv` rows nearest to them, within an output interval; null if none.
     pub effective_area_start: Option<EffectiveArea>,
@@ -405,6 +409,22 @@ fn read_scenario(dir: &Path) -> anyhow::Result<Scenario> {
 /// (t, stage, Rt, smoothed Rt'', its standard error): a row of `rt_curvature.csv`.
 type CurvatureRow = (f64, String, f64, f64, f64);
 
+/// The permeate volume per area since a stage began at the middle of each of its rows'
+/// intervals (flux_mean is that interval's mean), given the row before the stage (whose
+/// end is the stage's start; none for the run's first stage, which starts at V = 0).
+fn interval_mid_volumes(before: Option<&Row>, stage_rows: &[Row]) -> Vec<f64> {
+    let v_begin = before.map_or(0.0, |r| r.volume);
+    let mut v_prev = v_begin;
+    stage_rows
+        .iter()
+        .map(|r| {
+            let mid = 0.5 * (v_prev + r.volume) - v_begin;
+            v_prev = r.volume;
+            mid
+        })
+        .collect()
+}
+
 /// The stage analysis of diagnostics::fouling on Rt = ΔP/(μ J̄), J̄ the interval mean.
 fn stage_summaries(
     s: &Scenario,
@@ -422,21 +442,16 @@ fn stage_summaries(
             .take_while(|r| r.stage == stage.name)
             .count();
         let all = &rows[start..start + n];
+        let v_mid = interval_mid_volumes(start.checked_sub(1).map(|k| &rows[k]), all);
         start += n;
         let Some(first) = all.first() else {
             continue;
         };
         let t_begin = first.t - s.output.every;
-        let settled: Vec<Row> = all
-            .iter()
-            .filter(|r| r.t - t_begin >= settle.min(0.5 * stage.duration))
-            .cloned()
-            .collect();
-        let part = if settled.len() >= 2 {
-            &settled[..]
-        } else {
-            all
-        };
+        // Rows are time-ordered, so the settled rows are a suffix.
+        let skip = all.partition_point(|r| r.t - t_begin < settle.min(0.5 * stage.duration));
+        let skip = if all.len() - skip >= 2 { skip } else { 0 };
+        let part = &all[skip..];
         let tmp = tmp0 * stage.pressure_factor;
         let t: Vec<f64> = part.iter().map(|r| r.t).collect();
         let rt: Vec<f64> = part.iter().map(|r| tmp / (mu * r.flux_mean)).collect();
@@ -464,6 +479,12 @@ fn stage_summaries(
             halves: shape.halves,
             deposit_location: deposit_change.location().to_string(),
             deposit_change,
+            blocking_laws: if stage.pressure_factor > 0.0 {
+                let j: Vec<f64> = part.iter().map(|r| r.flux_mean).collect();
+                blocking_laws::analyse(&v_mid[skip..], &j)
+            } else {
+                None
+            },
             // Filled by `finish` from the particles' rows.
             effective_area_start: None,
             effective_area_end: None,
@@ -550,6 +571,59 @@ fn draw(
         "J/J0",
         per_stage(&|r, st| ((r.t - st.t_start) * 1e6, r.flux_mean / st.j_max)),
     )?;
+    // Hermia's laws: each filtration stage's J(V) with the best named law over the stage
+    // and the best exponent of each half, over the rows they were fitted to.
+    let mut laws: Curves = Vec::new();
+    for st in &summary.stages {
+        let Some(b) = &st.blocking_laws else {
+            continue;
+        };
+        let Some(first) = rows.iter().position(|r| r.stage == st.name) else {
+            continue;
+        };
+        let n = rows[first..]
+            .iter()
+            .take_while(|r| r.stage == st.name)
+            .count();
+        let stage_rows = &rows[first..first + n];
+        let v = interval_mid_volumes(first.checked_sub(1).map(|k| &rows[k]), stage_rows);
+        let on = |span: [f64; 2], f: &dyn Fn(f64) -> f64| -> Vec<(f64, f64)> {
+            v.iter()
+                .filter(|x| **x >= span[0] && **x <= span[1])
+                .map(|&x| (x * 1e6, f(x)))
+                .collect()
+        };
+        laws.push((
+            format!("{}: J", st.name),
+            v.iter()
+                .zip(stage_rows)
+                .map(|(x, r)| (x * 1e6, r.flux_mean))
+                .collect(),
+        ));
+        if let Some(l) = b.laws.iter().find(|l| l.law == b.best_law) {
+            laws.push((
+                format!("{}: best named law over the stage, {}", st.name, l.law),
+                on(b.volume_span, &|x| l.flux_at(x)),
+            ));
+        }
+        for (half, e) in [("first", &b.first_half), ("second", &b.second_half)] {
+            if let Some(e) = e {
+                laws.push((
+                    format!("{}: {half} half, n = {:.2}", st.name, e.n),
+                    on(e.volume_span, &|x| e.flux_at(x)),
+                ));
+            }
+        }
+    }
+    if !laws.is_empty() {
+        plot(
+            "blocking_laws.png",
+            "Hermia's blocking laws fitted to J(V): d²t/dV² = k (dt/dV)ⁿ",
+            "permeate volume per area since the stage began (µm)",
+            "J (m/s, mean over each output interval)",
+            laws,
+        )?;
+    }
     // Existence profiles around the membrane.
     let ex = dir.join("existence.csv");
     if ex.exists() {

@@ -182,6 +182,7 @@ fn report_redraws_plots_and_summary_from_the_files() {
         "resistance_vs_time.png",
         "normalized_flux.png",
         "effective_area.png",
+        "blocking_laws.png",
         "particles_000000.png",
     ];
     for p in plots {
@@ -209,6 +210,11 @@ fn report_redraws_plots_and_summary_from_the_files() {
     // The analysis of the files is the run's own.
     assert_eq!(again["stages"], before["stages"]);
     assert_eq!(again["stages"][0]["name"], "clean");
+    // Hermia's four named laws are fitted to the stage (diagnostics::blocking_laws).
+    let laws = again["stages"][0]["blocking_laws"]["laws"]
+        .as_array()
+        .unwrap();
+    assert_eq!(laws.len(), 4, "{laws:?}");
     for key in [
         "passed",
         "washed_away",

@@ -1,6 +1,7 @@
 //! Diagnostics of a run (DESIGN.md §5): permeate flux, total and per pore, resistance,
 //! steadiness, and the health checks that stop an unstable run.
 
+pub mod blocking_laws;
 pub mod crossing;
 pub mod effective_area;
 pub mod existence;
