@@ -444,7 +444,8 @@ fn print_summary(summary: &foulsim::simulation::Summary, dir: &std::path::Path) 
 
 /// One line on Hermia's exponent of a stage and of its halves, and the best named law.
 fn describe_blocking_laws(b: &foulsim::diagnostics::blocking_laws::BlockingLaws) -> String {
-    let exponent = |e: &Option<foulsim::diagnostics::blocking_laws::HermiaExponent>| {
+    use foulsim::diagnostics::blocking_laws::HermiaExponent;
+    let exponent = |e: Option<&HermiaExponent>| {
         e.map_or("—".to_string(), |e| {
             format!("{:.2} [{:.2}, {:.2}]", e.n, e.range[0], e.range[1])
         })
@@ -457,11 +458,16 @@ fn describe_blocking_laws(b: &foulsim::diagnostics::blocking_laws::BlockingLaws)
             format!(" (rms {:.1} % of J)", 100.0 * l.relative_rms)
         });
     format!(
-        "Hermia's exponent n of J(V) (2 complete blocking, 1.5 standard, 1 intermediate, 0 cake): {} over the stage, {} then {} over its halves; best named law: {}{}",
-        exponent(&b.exponent),
-        exponent(&b.first_half),
-        exponent(&b.second_half),
+        "Hermia's exponent n of J(V) (2 complete blocking, 1.5 standard, 1 intermediate, 0 cake): {} over the stage, {} then {} over its halves; best named law: {}{}{}",
+        exponent(Some(&b.exponent)),
+        exponent(b.first_half.as_ref()),
+        exponent(b.second_half.as_ref()),
         b.best_law,
-        best
+        best,
+        if b.left_out > 0 {
+            format!("; {} row(s) with J ≤ 0 left out", b.left_out)
+        } else {
+            String::new()
+        }
     )
 }

@@ -59,8 +59,9 @@ pub struct StageSummary {
     /// "none" (no region gained a particle). The mode reads Rt's shape only; this says
     /// whether a concave-down Rt ("cake") comes with a feed-side deposit.
     pub deposit_location: String,
-    /// Hermia's blocking laws fitted to J(V) over the rows the mode reads
-    /// (diagnostics::blocking_laws); null in a backwash or with fewer than 5 rows.
+    /// Hermia's blocking laws fitted to J(V) over the rows after the start-up
+    /// (diagnostics::blocking_laws); null at a pressure factor ≤ 0 (a backwash) or with
+    /// fewer than 5 rows of J > 0.
     pub blocking_laws: Option<BlockingLaws>,
     /// Effective pore area (diagnostics::effective_area) at the stage's start and end:
     /// the `particles.csv` rows nearest to them, within an output interval; null if none.
@@ -425,6 +426,23 @@ fn interval_mid_volumes(before: Option<&Row>, stage_rows: &[Row]) -> Vec<f64> {
         .collect()
 }
 
+/// The rows of one stage of the summary: (first index, count). By its time span as well
+/// as its name, since two stages may share a name (a filtration before and after a
+/// backwash).
+fn stage_span(rows: &[Row], st: &StageSummary) -> (usize, usize) {
+    let from = rows.partition_point(|r| r.t <= st.t_start);
+    let first = from
+        + rows[from..]
+            .iter()
+            .take_while(|r| r.stage != st.name)
+            .count();
+    let n = rows[first..]
+        .iter()
+        .take_while(|r| r.stage == st.name && r.t <= st.t_end)
+        .count();
+    (first, n)
+}
+
 /// The stage analysis of diagnostics::fouling on Rt = ΔP/(μ J̄), J̄ the interval mean.
 fn stage_summaries(
     s: &Scenario,
@@ -529,11 +547,8 @@ fn draw(
                 .stages
                 .iter()
                 .map(|st| {
-                    let pts = rows
-                        .iter()
-                        .filter(|r| r.stage == st.name)
-                        .map(|r| f(r, st))
-                        .collect();
+                    let (first, n) = stage_span(rows, st);
+                    let pts = rows[first..first + n].iter().map(|r| f(r, st)).collect();
                     (st.name.clone(), pts)
                 })
                 .collect()
@@ -578,13 +593,7 @@ fn draw(
         let Some(b) = &st.blocking_laws else {
             continue;
         };
-        let Some(first) = rows.iter().position(|r| r.stage == st.name) else {
-            continue;
-        };
-        let n = rows[first..]
-            .iter()
-            .take_while(|r| r.stage == st.name)
-            .count();
+        let (first, n) = stage_span(rows, st);
         let stage_rows = &rows[first..first + n];
         let v = interval_mid_volumes(first.checked_sub(1).map(|k| &rows[k]), stage_rows);
         let on = |span: [f64; 2], f: &dyn Fn(f64) -> f64| -> Vec<(f64, f64)> {
@@ -610,7 +619,7 @@ fn draw(
             if let Some(e) = e {
                 laws.push((
                     format!("{}: {half} half, n = {:.2}", st.name, e.n),
-                    on(e.volume_span, &|x| e.flux_at(x)),
+                    on(e.volume_span, &|x| e.fit.flux_at(x)),
                 ));
             }
         }
@@ -747,6 +756,39 @@ fn draw_particle_pictures(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Two stages of one name (a filtration before and after a backwash) each get their
+    /// own rows, by their time spans; the volumes restart at each stage's start.
+    #[test]
+    fn stages_sharing_a_name_keep_their_own_rows() {
+        let row = |t: f64, stage: &str, volume: f64| Row {
+            t,
+            stage: stage.into(),
+            volume,
+            ..Default::default()
+        };
+        let rows = vec![
+            row(1.0, "filtration", 1.0),
+            row(2.0, "filtration", 3.0),
+            row(3.0, "backwash", 2.0),
+            row(4.0, "filtration", 4.0),
+            row(5.0, "filtration", 7.0),
+        ];
+        let stage = |name: &str, t_start: f64, t_end: f64| StageSummary {
+            name: name.into(),
+            t_start,
+            t_end,
+            ..Default::default()
+        };
+        assert_eq!(stage_span(&rows, &stage("filtration", 0.0, 2.0)), (0, 2));
+        assert_eq!(stage_span(&rows, &stage("backwash", 2.0, 3.0)), (2, 1));
+        assert_eq!(stage_span(&rows, &stage("filtration", 3.0, 5.0)), (3, 2));
+        assert_eq!(interval_mid_volumes(None, &rows[..2]), vec![0.5, 2.0]);
+        assert_eq!(
+            interval_mid_volumes(Some(&rows[2]), &rows[3..]),
+            vec![1.0, 3.5]
+        );
+    }
 
     #[test]
     fn a_summary_with_no_rejection_yet_reads_back() {

@@ -14,18 +14,25 @@
 //!
 //! Each form is fitted by least squares **in ln J** (a Gauss–Newton refinement from the
 //! linear fit of the transformed J), so that the four laws are judged by the same
-//! residual, and a relative one: the same whether the flux or the resistance Rt ∝ 1/J
-//! is read, and as strict at 0.1 J0 as at J0. So is the exponent: n is scanned over [`EXPONENT_RANGE`] in steps of
-//! 0.05, J0 and k fitted at each, and the n of least residual reported with the range of
-//! n whose residual sum lies within one σ² of it (Δχ² = 1 with
-//! σ² = RSS_min/(N − 3)). That takes the residuals as independent; a one-pore run's flux
+//! residual, a relative one: the same whether the flux or the resistance Rt ∝ 1/J is
+//! read. (Thermal noise in J is additive, so rows near a pore's closure weigh more than
+//! their noise warrants.) So is the exponent: n is scanned over [`EXPONENT_RANGE`] in
+//! steps of 0.05 with J0 and k fitted at each, refined by golden section between the
+//! scanned neighbours of the least residual, and reported with the range of n whose
+//! residual sum lies within one σ² of the least (Δχ² = 1 with σ² = RSS_min/(N − 3)),
+//! found by bisection. That takes the residuals as independent; a one-pore run's flux
 //! falls by steps, so its residuals are correlated and the range is a lower bound.
 //!
 //! The link to the paper's rule: in time, Rt ∝ 1/J obeys dRt/dt ∝ Rt^(n−1), so
-//! Rt'' = (n − 1) k² Rt^(2n−3) (in units that absorb ΔP/μ): concave-up where n > 1 (the
-//! blocking laws, "pore filling"), straight at n = 1, concave-down where n < 1 (the cake,
-//! "cake"). The exponent of each half of the stage is therefore the quantitative form of
-//! the sign that fouling::classify tests.
+//! Rt'' = (n − 1) k² Rt^(2n−3) (in units that absorb ΔP/μ): concave-up where n > 1
+//! (complete and standard blocking: "pore filling"), straight at n = 1 (intermediate
+//! blocking), concave-down where n < 1 (the cake: "cake"). The exponent of each half of
+//! the stage is therefore a quantitative form of the sign that fouling::classify tests;
+//! the two differ in their weights (least squares in Rt over t there, in ln J over V
+//! here) and in their halves (there the span trimmed by half a smoothing window at each
+//! end, here all the rows after the start-up), and so can disagree where the local
+//! exponent crosses 1 within a half. (In V rather than t the curvature of Rt has the
+//! sign of n.)
 
 use serde::{Deserialize, Serialize};
 
@@ -49,21 +56,34 @@ pub const CLASSIC_LAWS: [(f64, &str); 4] = [
 pub struct LawFit {
     pub law: String,
     pub n: f64,
-    /// The fitted flux at V = 0, m/s.
-    pub j0: f64,
     /// Hermia's k, in s^(1−n) m^(n−2) (1/s for complete blocking, s/m² for the cake).
     pub k: f64,
+    /// The fitted flux at V = 0, m/s; null where the law, run back to V = 0, has no
+    /// finite flux (a cake fitted to a stage's later half may not).
+    pub j0: Option<f64>,
+    /// The law's anchor: the first fitted V (m) and the fitted flux there (m/s).
+    pub v_anchor: f64,
+    pub j_anchor: f64,
     /// Root-mean-square residual of ln J: the relative error of the fitted flux.
     pub relative_rms: f64,
 }
 
-/// Hermia's flux at permeate volume `v` (m) for exponent n, J0 and k: the integrated law
-/// of the module's head (0 past the volume that closes every pore, for n > 1).
-pub fn hermia_flux(n: f64, j0: f64, k: f64, v: f64) -> f64 {
-    if (n - 1.0).abs() < 1e-9 {
-        return j0 * (-k * v).exp();
+impl LawFit {
+    /// The fitted flux at V (m/s): the integrated law through the anchor.
+    pub fn flux_at(&self, v: f64) -> f64 {
+        hermia_flux(self.n, self.k, self.v_anchor, self.j_anchor, v)
     }
-    let u = j0.powf(n - 1.0) + (1.0 - n) * k * v;
+}
+
+/// Hermia's flux at permeate volume `v` (m) for exponent n and k, through J = `j_a` at
+/// V = `v_a`: J^(n−1) = J_a^(n−1) + (1 − n) k (V − V_a), or J_a e^(−k (V − V_a)) at
+/// n = 1. 0 past the volume that closes every pore (n > 1); NaN where the flux would be
+/// infinite (n < 1).
+pub fn hermia_flux(n: f64, k: f64, v_a: f64, j_a: f64, v: f64) -> f64 {
+    if (n - 1.0).abs() < 1e-9 {
+        return j_a * (-k * (v - v_a)).exp();
+    }
+    let u = j_a.powf(n - 1.0) + (1.0 - n) * k * (v - v_a);
     if u > 0.0 {
         u.powf(1.0 / (n - 1.0))
     } else if n > 1.0 {
@@ -73,32 +93,19 @@ pub fn hermia_flux(n: f64, j0: f64, k: f64, v: f64) -> f64 {
     }
 }
 
-impl LawFit {
-    pub fn flux_at(&self, v: f64) -> f64 {
-        hermia_flux(self.n, self.j0, self.k, v)
-    }
-}
-
-impl HermiaExponent {
-    pub fn flux_at(&self, v: f64) -> f64 {
-        hermia_flux(self.n, self.j0, self.k, v)
-    }
-}
-
 /// The exponent of least residual, and the range of n within Δχ² = 1 of it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HermiaExponent {
+    /// Refined between the scanned exponents next to the scan's least residual.
     pub n: f64,
-    /// The fit at n: J at V = 0 (m/s) and Hermia's k.
-    pub j0: f64,
-    pub k: f64,
-    /// Where the residual sum crosses the bound, found between the scanned exponents;
-    /// clipped to [`EXPONENT_RANGE`], so a range that reaches an end of it may extend past.
+    /// Where the residual sum crosses the bound, found by bisection; clipped to
+    /// [`EXPONENT_RANGE`], so a range that reaches an end of it may extend past.
     pub range: [f64; 2],
-    pub relative_rms: f64,
     pub points: usize,
     /// The first and last fitted V, m.
     pub volume_span: [f64; 2],
+    /// The law at n (its name is "n = …").
+    pub fit: LawFit,
 }
 
 /// The blocking-law analysis of one stage.
@@ -106,17 +113,20 @@ pub struct HermiaExponent {
 pub struct BlockingLaws {
     /// The permeate volume per area since the stage began, first and last fitted points, m.
     pub volume_span: [f64; 2],
+    /// Rows left out for a flux ≤ 0 (a closed pore's thermal noise), which ln J cannot
+    /// take.
+    pub left_out: usize,
     /// The four named laws over the whole span.
     pub laws: Vec<LawFit>,
     /// The named law of least residual.
     pub best_law: String,
-    pub exponent: Option<HermiaExponent>,
+    pub exponent: HermiaExponent,
     /// The exponent over each half of the points (None with fewer than 5 in a half).
     pub first_half: Option<HermiaExponent>,
     pub second_half: Option<HermiaExponent>,
 }
 
-/// ln J at u = A + B v in the scaled variables, and d ln J/du; None where the law has no
+/// ln J at u = A + B x in the scaled variables, and d ln J/du; None where the law has no
 /// positive finite flux (u ≤ 0: an infinite flux for n < 1, every pore closed for n > 1).
 fn law_log(n: f64, u: f64) -> Option<(f64, f64)> {
     if (n - 1.0).abs() < 1e-9 {
@@ -135,9 +145,9 @@ fn transform(n: f64, j: f64) -> f64 {
 }
 
 /// Σ (ln J_law − ln J)² over the points (ln_j holds ln J).
-fn residual_sum(n: f64, a: f64, b: f64, v: &[f64], ln_j: &[f64]) -> Option<f64> {
-    v.iter().zip(ln_j).try_fold(0.0, |s, (&vi, &lj)| {
-        law_log(n, a + b * vi).map(|(m, _)| s + (m - lj).powi(2))
+fn residual_sum(n: f64, a: f64, b: f64, x: &[f64], ln_j: &[f64]) -> Option<f64> {
+    x.iter().zip(ln_j).try_fold(0.0, |s, (&xi, &lj)| {
+        law_log(n, a + b * xi).map(|(m, _)| s + (m - lj).powi(2))
     })
 }
 
@@ -154,165 +164,225 @@ fn line_fit(x: &[f64], y: &[f64]) -> Option<(f64, f64)> {
     Some((my - b * mx, b))
 }
 
-/// Least squares of ln j(v) = ln g_n(A + B v) in scaled variables: (A, B, RSS).
-fn scaled_fit(n: f64, v: &[f64], j: &[f64]) -> Option<(f64, f64, f64)> {
-    let y: Vec<f64> = j.iter().map(|&ji| transform(n, ji)).collect();
-    let ln_j: Vec<f64> = j.iter().map(|ji| ji.ln()).collect();
-    let (mut a, mut b) = line_fit(v, &y)?;
-    let mut rss = match residual_sum(n, a, b, v, &ln_j) {
-        Some(r) => r,
-        None => {
-            // The straight line left the law's domain: start from its mean instead.
-            a = y.iter().sum::<f64>() / y.len() as f64;
-            b = 0.0;
-            residual_sum(n, a, b, v, &ln_j)?
+/// The points in scaled variables: x = (V − V_first)/V_r with V_r the largest |V − V_first|,
+/// and J over its mean J_r. So the fit's intercept is the law at the first point.
+struct Scaled {
+    x: Vec<f64>,
+    j: Vec<f64>,
+    v_first: f64,
+    vr: f64,
+    jr: f64,
+}
+
+impl Scaled {
+    /// None with fewer than 3 points, a non-finite value or J ≤ 0, or no spread in V.
+    fn new(v: &[f64], j: &[f64]) -> Option<Self> {
+        let ok = v.len() == j.len()
+            && v.len() >= 3
+            && v.iter().all(|x| x.is_finite())
+            && j.iter().all(|x| x.is_finite() && *x > 0.0);
+        if !ok {
+            return None;
         }
-    };
-    for _ in 0..200 {
-        // Gauss–Newton normal equations in (A, B).
-        let (mut m00, mut m01, mut m11, mut r0, mut r1) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        for (&vi, &lj) in v.iter().zip(&ln_j) {
-            let (g, dg) = law_log(n, a + b * vi)?;
-            let res = lj - g;
-            m00 += dg * dg;
-            m01 += dg * dg * vi;
-            m11 += dg * dg * vi * vi;
-            r0 += dg * res;
-            r1 += dg * vi * res;
-        }
-        let det = m00 * m11 - m01 * m01;
-        if det.abs() <= 1e-300 {
-            break;
-        }
-        let (da, db) = ((m11 * r0 - m01 * r1) / det, (m00 * r1 - m01 * r0) / det);
-        let mut step = 1.0;
-        let mut improved = None;
-        for _ in 0..40 {
-            if let Some(r) = residual_sum(n, a + step * da, b + step * db, v, &ln_j) {
-                if r < rss {
-                    improved = Some(r);
-                    break;
-                }
-            }
-            step *= 0.5;
-        }
-        let Some(r) = improved else {
-            break;
-        };
-        a += step * da;
-        b += step * db;
-        let done = rss - r <= 1e-15 * rss;
-        rss = r;
-        if done {
-            break;
-        }
+        let v_first = v[0];
+        let vr = v.iter().fold(0.0f64, |m, x| m.max((x - v_first).abs()));
+        let jr = j.iter().sum::<f64>() / j.len() as f64;
+        (vr > 0.0).then(|| Scaled {
+            x: v.iter().map(|x| (x - v_first) / vr).collect(),
+            j: j.iter().map(|y| y / jr).collect(),
+            v_first,
+            vr,
+            jr,
+        })
     }
-    Some((a, b, rss))
-}
 
-/// Scales for the fit: J over its mean, V over its largest magnitude.
-fn scales(v: &[f64], j: &[f64]) -> Option<(f64, f64)> {
-    let jr = j.iter().sum::<f64>() / j.len() as f64;
-    let vr = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    (jr > 0.0 && vr > 0.0).then_some((jr, vr))
-}
+    /// Least squares of ln j(x) = ln g_n(A + B x): (A, B, RSS).
+    fn fit(&self, n: f64) -> Option<(f64, f64, f64)> {
+        let (x, j) = (&self.x, &self.j);
+        let y: Vec<f64> = j.iter().map(|&ji| transform(n, ji)).collect();
+        let ln_j: Vec<f64> = j.iter().map(|ji| ji.ln()).collect();
+        let (mut a, mut b) = line_fit(x, &y)?;
+        let mut rss = match residual_sum(n, a, b, x, &ln_j) {
+            Some(r) => r,
+            None => {
+                // The straight line left the law's domain: start from its mean instead.
+                a = y.iter().sum::<f64>() / y.len() as f64;
+                b = 0.0;
+                residual_sum(n, a, b, x, &ln_j)?
+            }
+        };
+        for _ in 0..200 {
+            // Gauss–Newton normal equations in (A, B).
+            let (mut m00, mut m01, mut m11, mut r0, mut r1) = (0.0, 0.0, 0.0, 0.0, 0.0);
+            for (&xi, &lj) in x.iter().zip(&ln_j) {
+                let (g, dg) = law_log(n, a + b * xi)?;
+                let res = lj - g;
+                m00 += dg * dg;
+                m01 += dg * dg * xi;
+                m11 += dg * dg * xi * xi;
+                r0 += dg * res;
+                r1 += dg * xi * res;
+            }
+            let det = m00 * m11 - m01 * m01;
+            if det.abs() <= 1e-300 {
+                break;
+            }
+            let (da, db) = ((m11 * r0 - m01 * r1) / det, (m00 * r1 - m01 * r0) / det);
+            let mut step = 1.0;
+            let mut improved = None;
+            for _ in 0..40 {
+                if let Some(r) = residual_sum(n, a + step * da, b + step * db, x, &ln_j) {
+                    if r < rss {
+                        improved = Some(r);
+                        break;
+                    }
+                }
+                step *= 0.5;
+            }
+            let Some(r) = improved else {
+                break;
+            };
+            a += step * da;
+            b += step * db;
+            // Converged: a full Gauss–Newton step that no longer lowers the sum.
+            let done = step == 1.0 && rss - r <= 1e-15 * rss;
+            rss = r;
+            if done {
+                break;
+            }
+        }
+        Some((a, b, rss))
+    }
 
-fn usable(v: &[f64], j: &[f64]) -> bool {
-    v.len() == j.len()
-        && v.len() >= 3
-        && v.iter().all(|x| x.is_finite())
-        && j.iter().all(|x| x.is_finite() && *x > 0.0)
+    fn rss(&self, n: f64) -> f64 {
+        self.fit(n).map_or(f64::INFINITY, |f| f.2)
+    }
+
+    /// The law at n in SI units.
+    fn law(&self, n: f64, name: &str) -> Option<LawFit> {
+        let (a, b, rss) = self.fit(n)?;
+        let (jr, vr) = (self.jr, self.vr);
+        // Back to SI: J^(n−1) = Jr^(n−1) (A + B (V − V_first)/Vr), so the anchor's flux is
+        // Jr A^(1/(n−1)) and (1 − n) k = Jr^(n−1) B / Vr; for n = 1, ln J = ln Jr + A + B x.
+        let (j_anchor, k) = if (n - 1.0).abs() < 1e-9 {
+            (jr * a.exp(), -b / vr)
+        } else {
+            (
+                jr * law_log(n, a)?.0.exp(),
+                jr.powf(n - 1.0) * b / (vr * (1.0 - n)),
+            )
+        };
+        let j0 = hermia_flux(n, k, self.v_first, j_anchor, 0.0);
+        Some(LawFit {
+            law: name.to_string(),
+            n,
+            k,
+            j0: (j0.is_finite() && j0 > 0.0).then_some(j0),
+            v_anchor: self.v_first,
+            j_anchor,
+            relative_rms: (rss / self.x.len() as f64).sqrt(),
+        })
+    }
 }
 
 /// Law n fitted to (V, J), V in m and J in m/s; None with fewer than 3 points, a
 /// non-positive J, or no spread in V.
 pub fn fit_law(v: &[f64], j: &[f64], n: f64, law: &str) -> Option<LawFit> {
-    if !usable(v, j) {
-        return None;
-    }
-    let (jr, vr) = scales(v, j)?;
-    let (vs, js): (Vec<f64>, Vec<f64>) = v.iter().zip(j).map(|(x, y)| (x / vr, y / jr)).unzip();
-    let (a, b, rss) = scaled_fit(n, &vs, &js)?;
-    // Back to SI: J^(n−1) = Jr^(n−1) (A + B V/Vr), so J0 = Jr A^(1/(n−1)) and
-    // (1 − n) k = Jr^(n−1) B / Vr; for n = 1, ln J = ln Jr + A + B V/Vr.
-    let (j0, k) = if (n - 1.0).abs() < 1e-9 {
-        (jr * a.exp(), -b / vr)
-    } else {
-        (
-            jr * law_log(n, a).map_or(f64::NAN, |(g, _)| g.exp()),
-            jr.powf(n - 1.0) * b / (vr * (1.0 - n)),
-        )
-    };
-    Some(LawFit {
-        law: law.to_string(),
-        n,
-        j0,
-        k,
-        relative_rms: (rss / v.len() as f64).sqrt(),
-    })
+    Scaled::new(v, j)?.law(n, law)
 }
 
 /// The exponent scan; None with fewer than 5 usable points.
 pub fn fit_exponent(v: &[f64], j: &[f64]) -> Option<HermiaExponent> {
-    if !usable(v, j) || v.len() < 5 {
+    if v.len() < 5 {
         return None;
     }
-    let (jr, vr) = scales(v, j)?;
-    let (vs, js): (Vec<f64>, Vec<f64>) = v.iter().zip(j).map(|(x, y)| (x / vr, y / jr)).unzip();
+    let sc = Scaled::new(v, j)?;
     let steps = ((EXPONENT_RANGE[1] - EXPONENT_RANGE[0]) * EXPONENT_STEPS_PER_UNIT).round() as i64;
     let scan: Vec<(f64, f64)> = (0..=steps)
-        .filter_map(|i| {
+        .map(|i| {
             let n = EXPONENT_RANGE[0] + i as f64 / EXPONENT_STEPS_PER_UNIT;
-            scaled_fit(n, &vs, &js).map(|(_, _, r)| (n, r))
+            (n, sc.rss(n))
         })
         .collect();
     let best = (0..scan.len()).min_by(|&a, &b| scan[a].1.total_cmp(&scan[b].1))?;
-    let (n_best, rss_min) = scan[best];
-    let points = v.len();
-    // Δχ² = 1 with σ² = RSS_min/(N − 3): three parameters (J0, k, n). The floor is
-    // round-off in the scaled J (of order 1), for a fit that is exact at several n.
-    let bound = rss_min * (1.0 + 1.0 / (points as f64 - 3.0)) + 1e-24 * points as f64;
-    let within = |i: &usize| scan[*i].1 <= bound;
-    let lo = (0..best).rev().take_while(within).last().unwrap_or(best);
-    let hi = (best + 1..scan.len())
-        .take_while(within)
-        .last()
-        .unwrap_or(best);
-    // Where the residual crosses the bound between the last scanned n within it and the
-    // next one out (by bisection, fitting at each n), or the scan's end.
-    let edge = |inside: usize, outside: Option<usize>| match outside {
-        Some(o) if o < scan.len() => {
-            let (mut a, mut b) = (scan[inside].0, scan[o].0);
-            for _ in 0..30 {
-                let m = 0.5 * (a + b);
-                match scaled_fit(m, &vs, &js) {
-                    Some((_, _, r)) if r <= bound => a = m,
-                    _ => b = m,
-                }
-            }
-            0.5 * (a + b)
+    if !scan[best].1.is_finite() {
+        return None;
+    }
+    // The least residual between the scanned neighbours, by golden section.
+    let (mut lo, mut hi) = (
+        scan[best.saturating_sub(1)].0,
+        scan[(best + 1).min(scan.len() - 1)].0,
+    );
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut c, mut d) = (hi - g * (hi - lo), lo + g * (hi - lo));
+    let (mut fc, mut fd) = (sc.rss(c), sc.rss(d));
+    for _ in 0..60 {
+        if fc < fd {
+            (hi, d, fd) = (d, c, fc);
+            c = hi - g * (hi - lo);
+            fc = sc.rss(c);
+        } else {
+            (lo, c, fc) = (c, d, fd);
+            d = lo + g * (hi - lo);
+            fd = sc.rss(d);
         }
-        _ => scan[inside].0,
+    }
+    let (mut n_best, mut rss_min) = scan[best];
+    let mid = 0.5 * (lo + hi);
+    let r_mid = sc.rss(mid);
+    if r_mid < rss_min {
+        (n_best, rss_min) = (mid, r_mid);
+    }
+    let points = v.len();
+    // Δχ² = 1 with σ² = RSS_min/(N − 3): three parameters (J0, k, n). The floor is a
+    // tolerance of the fits' convergence, for data that several n fit exactly.
+    let bound = rss_min * (1.0 + 1.0 / (points as f64 - 3.0)) + 1e-24 * points as f64;
+    // From n_best outwards along the scan to the first n beyond the bound, then bisection
+    // between it and the last n within.
+    let edge = |outward: &mut dyn Iterator<Item = &(f64, f64)>| {
+        let mut inside = n_best;
+        for &(n, r) in outward {
+            if r > bound {
+                let (mut a, mut b) = (inside, n);
+                for _ in 0..40 {
+                    let m = 0.5 * (a + b);
+                    if sc.rss(m) <= bound {
+                        a = m;
+                    } else {
+                        b = m;
+                    }
+                }
+                return 0.5 * (a + b);
+            }
+            inside = n;
+        }
+        inside
     };
-    let at_best = fit_law(v, j, n_best, "")?;
+    let lower = edge(&mut scan.iter().rev().filter(|(n, _)| *n < n_best));
+    let upper = edge(&mut scan.iter().filter(|(n, _)| *n > n_best));
     Some(HermiaExponent {
         n: n_best,
-        j0: at_best.j0,
-        k: at_best.k,
-        range: [edge(lo, lo.checked_sub(1)), edge(hi, Some(hi + 1))],
-        relative_rms: (rss_min / points as f64).sqrt(),
+        range: [lower, upper],
         points,
         volume_span: [v[0], v[points - 1]],
+        fit: sc.law(n_best, &format!("n = {n_best:.2}"))?,
     })
 }
 
 /// The analysis of one stage from its points (V since the stage began, interval-mean J),
-/// in time order; None when fewer than 5 points are usable.
-pub fn analyse(v: &[f64], j: &[f64]) -> Option<BlockingLaws> {
-    let exponent = fit_exponent(v, j)?;
+/// in time order; rows with J ≤ 0 (or NaN) are left out. None when fewer than 5 points remain.
+pub fn analyse(volume: &[f64], flux: &[f64]) -> Option<BlockingLaws> {
+    let (v, j): (Vec<f64>, Vec<f64>) = volume
+        .iter()
+        .zip(flux)
+        .filter(|(_, &ji)| ji > 0.0)
+        .map(|(&a, &b)| (a, b))
+        .unzip();
+    let left_out = volume.len().min(flux.len()) - v.len();
+    let exponent = fit_exponent(&v, &j)?;
     let laws: Vec<LawFit> = CLASSIC_LAWS
         .iter()
-        .filter_map(|&(n, name)| fit_law(v, j, n, name))
+        .filter_map(|&(n, name)| fit_law(&v, &j, n, name))
         .collect();
     let best_law = laws
         .iter()
@@ -321,9 +391,10 @@ pub fn analyse(v: &[f64], j: &[f64]) -> Option<BlockingLaws> {
     let half = v.len() / 2;
     Some(BlockingLaws {
         volume_span: [v[0], v[v.len() - 1]],
+        left_out,
         laws,
         best_law,
-        exponent: Some(exponent),
+        exponent,
         first_half: fit_exponent(&v[..half], &j[..half]),
         second_half: fit_exponent(&v[half..], &j[half..]),
     })
@@ -383,7 +454,7 @@ mod tests {
             let (_, v, j) = sampled(n);
             assert_relative_eq!(j[j.len() - 1], J0 / 3.0, max_relative = 0.02);
             let fit = fit_law(&v, &j, n, name).unwrap();
-            assert_relative_eq!(fit.j0, J0, max_relative = 1e-8);
+            assert_relative_eq!(fit.j0.unwrap(), J0, max_relative = 1e-8);
             assert_relative_eq!(fit.k, k_for(n), max_relative = 1e-7);
             assert!(fit.relative_rms < 1e-9, "{fit:?}");
             for (&vi, &ji) in v.iter().zip(&j) {
@@ -391,12 +462,28 @@ mod tests {
             }
             let a = analyse(&v, &j).unwrap();
             assert_eq!(a.best_law, name, "{a:?}");
-            let e = a.exponent.unwrap();
-            assert!((e.n - n).abs() < 1e-9, "{name}: {e:?}");
+            assert_eq!(a.left_out, 0);
+            // The refinement between scanned exponents stops at its bracket's width.
+            assert!((a.exponent.n - n).abs() < 1e-6, "{name}: {:?}", a.exponent);
             for h in [a.first_half.unwrap(), a.second_half.unwrap()] {
-                assert!((h.n - n).abs() < 1e-9, "{name}: half {h:?}");
+                assert!((h.n - n).abs() < 1e-6, "{name}: half {h:?}");
+                assert!(h.range[0] <= h.n && h.n <= h.range[1], "{h:?}");
             }
         }
+    }
+
+    /// An exponent between the scanned ones is found, not rounded to the scan: the law
+    /// through J0 with n = 0.73 and k such that J falls to a third over the points.
+    #[test]
+    fn an_exponent_off_the_scan_is_refined() {
+        let n = 0.73;
+        let v: Vec<f64> = (0..120).map(|i| i as f64 * 2e-8).collect();
+        let k = (3f64.powf(1.0 - n) - 1.0) * J0.powf(n - 1.0) / ((1.0 - n) * v[119]);
+        let j: Vec<f64> = v.iter().map(|&x| hermia_flux(n, k, 0.0, J0, x)).collect();
+        assert_relative_eq!(j[119], J0 / 3.0, max_relative = 1e-9);
+        let e = fit_exponent(&v, &j).unwrap();
+        assert!((e.n - n).abs() < 1e-6, "{e:?}");
+        assert_relative_eq!(e.fit.k, k, max_relative = 1e-5);
     }
 
     /// The sign of Rt'' in time that fouling::classify reads follows n − 1.
@@ -409,35 +496,48 @@ mod tests {
         }
     }
 
-    /// ±1 % of reproducible noise: the laws are told apart, and the range of n holds the
-    /// true exponent.
+    /// ±1 % of reproducible, independent noise, 20 streams for each of two laws: the
+    /// laws are told apart every time, and the Δχ² = 1 range holds the true exponent
+    /// about as often as a 1σ interval should (0.68: 27 of 40, binomial σ 3; the bounds are
+    /// ±3σ).
     #[test]
-    fn noisy_laws_are_told_apart() {
-        let mut state: u64 = 12345;
-        let mut noise = || {
-            // A linear congruential stream: uniform in [−1, 1].
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
-        for (n, name) in [(2.0, "complete blocking"), (0.0, "cake filtration")] {
-            let (_, v, j) = sampled(n);
-            let j: Vec<f64> = j.iter().map(|x| x * (1.0 + 0.01 * noise())).collect();
-            let a = analyse(&v, &j).unwrap();
-            assert_eq!(a.best_law, name);
-            let e = a.exponent.unwrap();
-            assert!(e.range[0] <= n && n <= e.range[1], "{name}: {e:?}");
-            assert!(e.range[1] - e.range[0] < 0.2, "{name}: {e:?}");
+    fn noisy_laws_are_told_apart_and_the_range_is_calibrated() {
+        let mut held = 0;
+        for seed in 0..20u64 {
+            let mut state: u64 = 12345 + 7919 * seed;
+            let mut noise = || {
+                // A linear congruential stream: uniform in [−1, 1].
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+            };
+            for (n, name) in [(2.0, "complete blocking"), (0.0, "cake filtration")] {
+                let (_, v, j) = sampled(n);
+                let j: Vec<f64> = j.iter().map(|x| x * (1.0 + 0.01 * noise())).collect();
+                let a = analyse(&v, &j).unwrap();
+                assert_eq!(a.best_law, name, "seed {seed}");
+                let e = a.exponent;
+                assert!(e.range[0] <= e.n && e.n <= e.range[1], "{e:?}");
+                assert!(e.range[1] - e.range[0] < 0.2, "{name}: {e:?}");
+                held += (e.range[0] <= n && n <= e.range[1]) as usize;
+            }
         }
+        assert!(
+            (18..=36).contains(&held),
+            "{held} of 40 ranges hold the true n"
+        );
     }
 
-    /// Complete blocking until half the points, then a cake: the halves say so.
+    /// Complete blocking until half the points, then a cake: the halves say so. The cake
+    /// run back to V = 0 has no finite flux there (1/J0 − k_c V_switch < 0), so its j0 is
+    /// null while the fit through its anchor holds.
     #[test]
     fn blocking_then_cake_shows_in_the_halves() {
-        let (kb, kc) = (2e5, 1e6);
+        let (kb, kc) = (2e5, 3e6);
         let v_switch = 1e-6;
         let j_switch = J0 - kb * v_switch;
+        assert!(1.0 / j_switch - kc * v_switch < 0.0);
         let v: Vec<f64> = (0..100).map(|i| i as f64 * 2e-8).collect();
         let j: Vec<f64> = v
             .iter()
@@ -451,11 +551,18 @@ mod tests {
             })
             .collect();
         let a = analyse(&v, &j).unwrap();
-        assert!((a.first_half.unwrap().n - 2.0).abs() < 1e-9, "{a:?}");
-        assert!(a.second_half.unwrap().n.abs() < 1e-9, "{a:?}");
+        let (first, second) = (a.first_half.unwrap(), a.second_half.unwrap());
+        assert!((first.n - 2.0).abs() < 1e-6, "{first:?}");
+        assert!(second.n.abs() < 1e-6, "{second:?}");
+        assert_eq!(second.fit.j0, None);
+        assert_relative_eq!(second.fit.k, kc, max_relative = 1e-5);
+        for (&vi, &ji) in v[50..].iter().zip(&j[50..]) {
+            assert_relative_eq!(second.fit.flux_at(vi), ji, max_relative = 1e-6);
+        }
     }
 
-    /// A flux that does not fall fits every law alike: the range is the whole scan.
+    /// A flux that does not fall fits every law alike: the range is the whole scan. Too
+    /// few points, or a negative flux, give no fit; rows with J ≤ 0 are left out.
     #[test]
     fn a_steady_flux_determines_no_exponent() {
         let v: Vec<f64> = (0..50).map(|i| i as f64 * 1e-8).collect();
@@ -464,5 +571,9 @@ mod tests {
         assert_eq!(e.range, EXPONENT_RANGE);
         assert!(fit_exponent(&v[..4], &j[..4]).is_none());
         assert!(fit_law(&v, &[-1.0; 50], 0.0, "cake filtration").is_none());
+        let mut with_zeros = j.clone();
+        with_zeros[10] = 0.0;
+        with_zeros[20] = -0.01;
+        assert_eq!(analyse(&v, &with_zeros).unwrap().left_out, 2);
     }
 }
