@@ -444,25 +444,33 @@ fn print_summary(summary: &foulsim::simulation::Summary, dir: &std::path::Path) 
 
 /// One line on Hermia's exponent of a stage and of its halves, and the best named law.
 fn describe_blocking_laws(b: &foulsim::diagnostics::blocking_laws::BlockingLaws) -> String {
-    use foulsim::diagnostics::blocking_laws::HermiaExponent;
+    use foulsim::diagnostics::blocking_laws::{HermiaExponent, CLASSIC_LAWS, EXPONENT_RANGE};
     let exponent = |e: Option<&HermiaExponent>| {
         e.map_or("—".to_string(), |e| {
-            format!("{:.2} [{:.2}, {:.2}]", e.n, e.range[0], e.range[1])
+            if e.range[0] <= EXPONENT_RANGE[0] && e.range[1] >= EXPONENT_RANGE[1] {
+                // Every scanned n fits within Δχ² = 1: a flux that hardly falls.
+                "undetermined".to_string()
+            } else {
+                format!("{:.2} [{:.2}, {:.2}]", e.n, e.range[0], e.range[1])
+            }
         })
     };
-    let best = b
-        .laws
-        .iter()
-        .find(|l| l.law == b.best_law)
-        .map_or(String::new(), |l| {
-            format!(" (rms {:.1} % of J)", 100.0 * l.relative_rms)
-        });
+    let r = b.exponent.range;
+    let best = if CLASSIC_LAWS.iter().all(|(n, _)| r[0] <= *n && *n <= r[1]) {
+        "none told apart (the range of n holds every named law)".to_string()
+    } else {
+        b.laws
+            .iter()
+            .find(|l| l.law == b.best_law)
+            .map_or(String::new(), |l| {
+                format!("{} (rms {:.1} % of J)", l.law, 100.0 * l.relative_rms)
+            })
+    };
     format!(
-        "Hermia's exponent n of J(V) (2 complete blocking, 1.5 standard, 1 intermediate, 0 cake): {} over the stage, {} then {} over its halves; best named law: {}{}{}",
+        "Hermia's exponent n of J(V) (2 complete blocking, 1.5 standard, 1 intermediate, 0 cake): {} over the stage, {} then {} over its halves; best named law: {}{}",
         exponent(Some(&b.exponent)),
         exponent(b.first_half.as_ref()),
         exponent(b.second_half.as_ref()),
-        b.best_law,
         best,
         if b.left_out > 0 {
             format!("; {} row(s) with J ≤ 0 left out", b.left_out)
