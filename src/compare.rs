@@ -114,22 +114,13 @@ pub fn run_curve(dir: &Path, stage: Option<&str>, window: f64) -> anyhow::Result
             stage_rows.len()
         );
     }
-    // The stage starts where the row before it ends (every stage's last step writes a
-    // row), or at 0. flux_mean is the mean over the interval that ends at its row: place
-    // it at the interval's middle, so runs written at different intervals line up.
-    let (t_before, v_before) = match start {
-        0 => (0.0, 0.0),
-        k => (rows[k - 1].t, rows[k - 1].volume),
-    };
-    let mut time = Vec::with_capacity(n);
-    let mut volume = Vec::with_capacity(n);
-    let (mut t_prev, mut v_prev) = (0.0, 0.0);
-    for r in stage_rows {
-        let (t, v) = (r.t - t_before, r.volume - v_before);
-        time.push((0.5 * (t_prev + t), r.flux_mean));
-        volume.push(0.5 * (v_prev + v));
-        (t_prev, v_prev) = (t, v);
-    }
+    let before = start.checked_sub(1).map(|k| &rows[k]);
+    let time: Vec<(f64, f64)> = timeseries::interval_midpoints(before, stage_rows, |r| r.t)
+        .into_iter()
+        .zip(stage_rows)
+        .map(|(t, r)| (t, r.flux_mean))
+        .collect();
+    let volume = timeseries::interval_midpoints(before, stage_rows, |r| r.volume);
     let time = moving_mean(&time, window);
     let volume = match volume.windows(2).position(|w| w[1] <= w[0]) {
         Some(k) => Err(format!(

@@ -410,22 +410,6 @@ fn read_scenario(dir: &Path) -> anyhow::Result<Scenario> {
 /// (t, stage, Rt, smoothed Rt'', its standard error): a row of `rt_curvature.csv`.
 type CurvatureRow = (f64, String, f64, f64, f64);
 
-/// The permeate volume per area since a stage began at the middle of each of its rows'
-/// intervals (flux_mean is that interval's mean), given the row before the stage (whose
-/// end is the stage's start; none for the run's first stage, which starts at V = 0).
-fn interval_mid_volumes(before: Option<&Row>, stage_rows: &[Row]) -> Vec<f64> {
-    let v_begin = before.map_or(0.0, |r| r.volume);
-    let mut v_prev = v_begin;
-    stage_rows
-        .iter()
-        .map(|r| {
-            let mid = 0.5 * (v_prev + r.volume) - v_begin;
-            v_prev = r.volume;
-            mid
-        })
-        .collect()
-}
-
 /// The rows of one stage of the summary: (first index, count). By its time span as well
 /// as its name, since two stages may share a name (a filtration before and after a
 /// backwash).
@@ -460,7 +444,11 @@ fn stage_summaries(
             .take_while(|r| r.stage == stage.name)
             .count();
         let all = &rows[start..start + n];
-        let v_mid = interval_mid_volumes(start.checked_sub(1).map(|k| &rows[k]), all);
+        // V since the stage began, at each row's interval's middle (as flux_mean).
+        let v_mid =
+            timeseries::interval_midpoints(start.checked_sub(1).map(|k| &rows[k]), all, |r| {
+                r.volume
+            });
         start += n;
         let Some(first) = all.first() else {
             continue;
@@ -595,7 +583,11 @@ fn draw(
         };
         let (first, n) = stage_span(rows, st);
         let stage_rows = &rows[first..first + n];
-        let v = interval_mid_volumes(first.checked_sub(1).map(|k| &rows[k]), stage_rows);
+        let v = timeseries::interval_midpoints(
+            first.checked_sub(1).map(|k| &rows[k]),
+            stage_rows,
+            |r| r.volume,
+        );
         let on = |span: [f64; 2], f: &dyn Fn(f64) -> f64| -> Vec<(f64, f64)> {
             v.iter()
                 .filter(|x| **x >= span[0] && **x <= span[1])
@@ -783,9 +775,13 @@ mod tests {
         assert_eq!(stage_span(&rows, &stage("filtration", 0.0, 2.0)), (0, 2));
         assert_eq!(stage_span(&rows, &stage("backwash", 2.0, 3.0)), (2, 1));
         assert_eq!(stage_span(&rows, &stage("filtration", 3.0, 5.0)), (3, 2));
-        assert_eq!(interval_mid_volumes(None, &rows[..2]), vec![0.5, 2.0]);
+        let volume = |r: &Row| r.volume;
         assert_eq!(
-            interval_mid_volumes(Some(&rows[2]), &rows[3..]),
+            timeseries::interval_midpoints(None, &rows[..2], volume),
+            vec![0.5, 2.0]
+        );
+        assert_eq!(
+            timeseries::interval_midpoints(Some(&rows[2]), &rows[3..], volume),
             vec![1.0, 3.5]
         );
     }

@@ -75,12 +75,17 @@ impl LawFit {
     }
 }
 
+/// Whether n is the intermediate law's 1, where the power forms become exponentials.
+fn is_one(n: f64) -> bool {
+    (n - 1.0).abs() < 1e-9
+}
+
 /// Hermia's flux at permeate volume `v` (m) for exponent n and k, through J = `j_a` at
 /// V = `v_a`: J^(n−1) = J_a^(n−1) + (1 − n) k (V − V_a), or J_a e^(−k (V − V_a)) at
 /// n = 1. 0 past the volume that closes every pore (n > 1); NaN where the flux would be
 /// infinite (n < 1).
 pub fn hermia_flux(n: f64, k: f64, v_a: f64, j_a: f64, v: f64) -> f64 {
-    if (n - 1.0).abs() < 1e-9 {
+    if is_one(n) {
         return j_a * (-k * (v - v_a)).exp();
     }
     let u = j_a.powf(n - 1.0) + (1.0 - n) * k * (v - v_a);
@@ -129,7 +134,7 @@ pub struct BlockingLaws {
 /// ln J at u = A + B x in the scaled variables, and d ln J/du; None where the law has no
 /// positive finite flux (u ≤ 0: an infinite flux for n < 1, every pore closed for n > 1).
 fn law_log(n: f64, u: f64) -> Option<(f64, f64)> {
-    if (n - 1.0).abs() < 1e-9 {
+    if is_one(n) {
         return Some((u, 1.0));
     }
     let p = 1.0 / (n - 1.0);
@@ -137,7 +142,7 @@ fn law_log(n: f64, u: f64) -> Option<(f64, f64)> {
 }
 
 fn transform(n: f64, j: f64) -> f64 {
-    if (n - 1.0).abs() < 1e-9 {
+    if is_one(n) {
         j.ln()
     } else {
         j.powf(n - 1.0)
@@ -169,6 +174,8 @@ fn line_fit(x: &[f64], y: &[f64]) -> Option<(f64, f64)> {
 struct Scaled {
     x: Vec<f64>,
     j: Vec<f64>,
+    /// ln j, the fits' target, the same at every n.
+    ln_j: Vec<f64>,
     v_first: f64,
     vr: f64,
     jr: f64,
@@ -190,6 +197,7 @@ impl Scaled {
         (vr > 0.0).then(|| Scaled {
             x: v.iter().map(|x| (x - v_first) / vr).collect(),
             j: j.iter().map(|y| y / jr).collect(),
+            ln_j: j.iter().map(|y| (y / jr).ln()).collect(),
             v_first,
             vr,
             jr,
@@ -198,23 +206,22 @@ impl Scaled {
 
     /// Least squares of ln j(x) = ln g_n(A + B x): (A, B, RSS).
     fn fit(&self, n: f64) -> Option<(f64, f64, f64)> {
-        let (x, j) = (&self.x, &self.j);
-        let y: Vec<f64> = j.iter().map(|&ji| transform(n, ji)).collect();
-        let ln_j: Vec<f64> = j.iter().map(|ji| ji.ln()).collect();
+        let (x, ln_j) = (&self.x, &self.ln_j);
+        let y: Vec<f64> = self.j.iter().map(|&ji| transform(n, ji)).collect();
         let (mut a, mut b) = line_fit(x, &y)?;
-        let mut rss = match residual_sum(n, a, b, x, &ln_j) {
+        let mut rss = match residual_sum(n, a, b, x, ln_j) {
             Some(r) => r,
             None => {
                 // The straight line left the law's domain: start from its mean instead.
                 a = y.iter().sum::<f64>() / y.len() as f64;
                 b = 0.0;
-                residual_sum(n, a, b, x, &ln_j)?
+                residual_sum(n, a, b, x, ln_j)?
             }
         };
         for _ in 0..200 {
             // Gauss–Newton normal equations in (A, B).
             let (mut m00, mut m01, mut m11, mut r0, mut r1) = (0.0, 0.0, 0.0, 0.0, 0.0);
-            for (&xi, &lj) in x.iter().zip(&ln_j) {
+            for (&xi, &lj) in x.iter().zip(ln_j) {
                 let (g, dg) = law_log(n, a + b * xi)?;
                 let res = lj - g;
                 m00 += dg * dg;
@@ -231,7 +238,7 @@ impl Scaled {
             let mut step = 1.0;
             let mut improved = None;
             for _ in 0..40 {
-                if let Some(r) = residual_sum(n, a + step * da, b + step * db, x, &ln_j) {
+                if let Some(r) = residual_sum(n, a + step * da, b + step * db, x, ln_j) {
                     if r < rss {
                         improved = Some(r);
                         break;
@@ -264,7 +271,7 @@ impl Scaled {
         let (jr, vr) = (self.jr, self.vr);
         // Back to SI: J^(n−1) = Jr^(n−1) (A + B (V − V_first)/Vr), so the anchor's flux is
         // Jr A^(1/(n−1)) and (1 − n) k = Jr^(n−1) B / Vr; for n = 1, ln J = ln Jr + A + B x.
-        let (j_anchor, k) = if (n - 1.0).abs() < 1e-9 {
+        let (j_anchor, k) = if is_one(n) {
             (jr * a.exp(), -b / vr)
         } else {
             (

@@ -94,6 +94,29 @@ pub fn write_row<W: Write>(w: &mut csv::Writer<W>, r: &Row) -> csv::Result<()> {
     w.write_record(rec)
 }
 
+/// A column of one stage's rows, counted from the stage's start and placed at the middle
+/// of each row's output interval: flux_mean is the mean over the interval that ends at
+/// its row, so runs written at different intervals line up. The stage starts where the
+/// row before it ends (every stage's last step writes a row), or at 0 for the run's
+/// first stage (`before` None).
+pub fn interval_midpoints(
+    before: Option<&Row>,
+    stage_rows: &[Row],
+    column: impl Fn(&Row) -> f64,
+) -> Vec<f64> {
+    let start = before.map_or(0.0, &column);
+    let mut prev = 0.0;
+    stage_rows
+        .iter()
+        .map(|r| {
+            let x = column(r) - start;
+            let mid = 0.5 * (prev + x);
+            prev = x;
+            mid
+        })
+        .collect()
+}
+
 /// Reads `timeseries.csv` back (by column name, so older files with fewer columns read
 /// with zeros in the missing ones).
 pub fn read(path: &Path) -> anyhow::Result<Vec<Row>> {
