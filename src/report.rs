@@ -801,6 +801,20 @@ mod tests {
         assert_eq!(back.steps, 7);
     }
 
+    /// `report` keeps the run's figures to the last bit: serde_json's default float
+    /// parser is off by an ulp for some values (this J0 of a d/9 run came back as
+    /// 0.3708867772312012), so the crate is built with `float_roundtrip`.
+    #[test]
+    fn a_summary_reads_back_bit_for_bit() {
+        let s = Summary {
+            j0: 0.370_886_777_231_201_17,
+            ..Default::default()
+        };
+        let text = serde_json::to_string_pretty(&s).unwrap();
+        let back: Summary = serde_json::from_str(&text).unwrap();
+        assert_eq!(back.j0.to_bits(), s.j0.to_bits(), "{}", back.j0);
+    }
+
     fn row(t: f64, deposit: usize, pore: usize, exit_deposit: usize) -> Row {
         Row {
             t,
