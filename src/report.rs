@@ -507,13 +507,19 @@ type Curves = Vec<(String, Vec<(f64, f64)>)>;
 /// The particles at one time of `particles.csv`.
 type Frame = (f64, Vec<Particle>);
 
-const COLORS: [RGBColor; 6] = [
+/// Ten distinct colours (matplotlib's "tab10", reordered), so that a backwash sequence's
+/// two filtrations (Hermia's four curves each) or ten existence times do not repeat one.
+const COLORS: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
     RGBColor(255, 127, 14),
     RGBColor(148, 103, 189),
     RGBColor(23, 190, 207),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
 ];
 
 fn draw(
