@@ -444,19 +444,17 @@ fn print_summary(summary: &foulsim::simulation::Summary, dir: &std::path::Path) 
 
 /// One line on Hermia's exponent of a stage and of its halves, and the best named law.
 fn describe_blocking_laws(b: &foulsim::diagnostics::blocking_laws::BlockingLaws) -> String {
-    use foulsim::diagnostics::blocking_laws::{HermiaExponent, CLASSIC_LAWS, EXPONENT_RANGE};
+    use foulsim::diagnostics::blocking_laws::HermiaExponent;
     let exponent = |e: Option<&HermiaExponent>| {
         e.map_or("—".to_string(), |e| {
-            if e.range[0] <= EXPONENT_RANGE[0] && e.range[1] >= EXPONENT_RANGE[1] {
-                // Every scanned n fits within Δχ² = 1: a flux that hardly falls.
-                "undetermined".to_string()
-            } else {
+            if e.is_determined() {
                 format!("{:.2} [{:.2}, {:.2}]", e.n, e.range[0], e.range[1])
+            } else {
+                "undetermined".to_string()
             }
         })
     };
-    let r = b.exponent.range;
-    let best = if CLASSIC_LAWS.iter().all(|(n, _)| r[0] <= *n && *n <= r[1]) {
+    let best = if !b.laws_told_apart() {
         "none told apart (the range of n holds every named law)".to_string()
     } else {
         b.laws

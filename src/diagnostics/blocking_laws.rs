@@ -113,6 +113,14 @@ pub struct HermiaExponent {
     pub fit: LawFit,
 }
 
+impl HermiaExponent {
+    /// Whether the rows determine n at all: a range that spans the whole scan means every
+    /// scanned n fits within Δχ² = 1 (a flux that hardly falls).
+    pub fn is_determined(&self) -> bool {
+        self.range[0] > EXPONENT_RANGE[0] || self.range[1] < EXPONENT_RANGE[1]
+    }
+}
+
 /// The blocking-law analysis of one stage.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BlockingLaws {
@@ -129,6 +137,15 @@ pub struct BlockingLaws {
     /// The exponent over each half of the points (None with fewer than 5 in a half).
     pub first_half: Option<HermiaExponent>,
     pub second_half: Option<HermiaExponent>,
+}
+
+impl BlockingLaws {
+    /// Whether the stage's range of n leaves out at least one named law, so that the
+    /// best of them is told apart from another.
+    pub fn laws_told_apart(&self) -> bool {
+        let r = self.exponent.range;
+        CLASSIC_LAWS.iter().any(|(n, _)| *n < r[0] || *n > r[1])
+    }
 }
 
 /// ln J at u = A + B x in the scaled variables, and d ln J/du; None where the law has no
@@ -524,6 +541,7 @@ mod tests {
                 let j: Vec<f64> = j.iter().map(|x| x * (1.0 + 0.01 * noise())).collect();
                 let a = analyse(&v, &j).unwrap();
                 assert_eq!(a.best_law, name, "seed {seed}");
+                assert!(a.laws_told_apart() && a.exponent.is_determined());
                 let e = a.exponent;
                 assert!(e.range[0] <= e.n && e.n <= e.range[1], "{e:?}");
                 assert!(e.range[1] - e.range[0] < 0.2, "{name}: {e:?}");
@@ -576,6 +594,8 @@ mod tests {
         let j = vec![0.5; 50];
         let e = fit_exponent(&v, &j).unwrap();
         assert_eq!(e.range, EXPONENT_RANGE);
+        assert!(!e.is_determined());
+        assert!(!analyse(&v, &j).unwrap().laws_told_apart());
         assert!(fit_exponent(&v[..4], &j[..4]).is_none());
         assert!(fit_law(&v, &[-1.0; 50], 0.0, "cake filtration").is_none());
         let mut with_zeros = j.clone();
