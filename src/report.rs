@@ -608,15 +608,22 @@ fn draw(
                 .collect(),
         ));
         if let Some(l) = b.laws.iter().find(|l| l.law == b.best_law) {
-            laws.push((
-                format!("{}: best named law over the stage, {}", st.name, l.law),
-                on(b.volume_span, &|x| l.flux_at(x)),
-            ));
+            // The legend says what the report says: a law the noise cannot tell from the
+            // others is drawn, but not named the best.
+            let label = if b.laws_told_apart() {
+                format!("{}: best named law over the stage, {}", st.name, l.law)
+            } else {
+                format!(
+                    "{}: closest named law, {} (none told apart)",
+                    st.name, l.law
+                )
+            };
+            laws.push((label, on(b.volume_span, &|x| l.flux_at(x))));
         }
         for (half, e) in [("first", &b.first_half), ("second", &b.second_half)] {
             if let Some(e) = e {
                 laws.push((
-                    format!("{}: {half} half, n = {:.2}", st.name, e.n),
+                    half_label(&st.name, half, e),
                     on(e.volume_span, &|x| e.fit.flux_at(x)),
                 ));
             }
@@ -700,6 +707,19 @@ fn draw(
     }
     draw_particle_pictures(dir, s, frames, &plots)?;
     Ok(())
+}
+
+/// A half's curve in the legend: its n with the range, or "undetermined" where the
+/// range spans the whole scan (as `report` prints it).
+fn half_label(stage: &str, half: &str, e: &blocking_laws::HermiaExponent) -> String {
+    if e.is_determined() {
+        format!(
+            "{stage}: {half} half, n = {:.2} [{:.2}, {:.2}]",
+            e.n, e.range[0], e.range[1]
+        )
+    } else {
+        format!("{stage}: {half} half, n undetermined")
+    }
 }
 
 /// One side view per VTK snapshot time, from the nearest `particles.csv` rows.
@@ -789,6 +809,28 @@ mod tests {
         assert_eq!(
             timeseries::interval_midpoints(Some(&rows[2]), &rows[3..], volume),
             vec![1.0, 3.5]
+        );
+    }
+
+    /// A half whose rows fix n is labelled with it; one whose flux hardly falls is not
+    /// given an n that any other would fit as well.
+    #[test]
+    fn a_half_is_labelled_with_its_n_only_where_determined() {
+        let v: Vec<f64> = (0..60).map(|i| f64::from(i) * 1e-8).collect();
+        let falling: Vec<f64> = v.iter().map(|x| 1.5 - 2e5 * x).collect();
+        let a = blocking_laws::analyse(&v, &falling).unwrap();
+        let first = a.first_half.unwrap();
+        assert_eq!(
+            half_label("filtration", "first", &first),
+            format!(
+                "filtration: first half, n = 2.00 [{:.2}, {:.2}]",
+                first.range[0], first.range[1]
+            )
+        );
+        let steady = blocking_laws::analyse(&v, &[0.5; 60]).unwrap();
+        assert_eq!(
+            half_label("filtration", "second", &steady.second_half.unwrap()),
+            "filtration: second half, n undetermined"
         );
     }
 
