@@ -447,11 +447,7 @@ fn describe_blocking_laws(b: &foulsim::diagnostics::blocking_laws::BlockingLaws)
     use foulsim::diagnostics::blocking_laws::HermiaExponent;
     let exponent = |e: Option<&HermiaExponent>| {
         e.map_or("—".to_string(), |e| {
-            if e.is_determined() {
-                format!("{:.2} [{:.2}, {:.2}]", e.n, e.range[0], e.range[1])
-            } else {
-                "undetermined".to_string()
-            }
+            e.with_range().unwrap_or_else(|| "undetermined".to_string())
         })
     };
     let best = if !b.laws_told_apart() {

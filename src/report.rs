@@ -712,13 +712,9 @@ fn draw(
 /// A half's curve in the legend: its n with the range, or "undetermined" where the
 /// range spans the whole scan (as `report` prints it).
 fn half_label(stage: &str, half: &str, e: &blocking_laws::HermiaExponent) -> String {
-    if e.is_determined() {
-        format!(
-            "{stage}: {half} half, n = {:.2} [{:.2}, {:.2}]",
-            e.n, e.range[0], e.range[1]
-        )
-    } else {
-        format!("{stage}: {half} half, n undetermined")
+    match e.with_range() {
+        Some(n) => format!("{stage}: {half} half, n = {n}"),
+        None => format!("{stage}: {half} half, n undetermined"),
     }
 }
 

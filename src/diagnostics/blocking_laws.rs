@@ -119,6 +119,13 @@ impl HermiaExponent {
     pub fn is_determined(&self) -> bool {
         self.range[0] > EXPONENT_RANGE[0] || self.range[1] < EXPONENT_RANGE[1]
     }
+
+    /// "n [low, high]" to two decimals, as `run`/`report` print it and the plots label
+    /// it; None where n is undetermined.
+    pub fn with_range(&self) -> Option<String> {
+        self.is_determined()
+            .then(|| format!("{:.2} [{:.2}, {:.2}]", self.n, self.range[0], self.range[1]))
+    }
 }
 
 /// The blocking-law analysis of one stage.
