@@ -436,9 +436,37 @@ fn print_summary(summary: &foulsim::simulation::Summary, dir: &std::path::Path) 
             )),
             st.deposit_location
         );
+        if !st.mode_at_earlier_ends.is_empty() {
+            println!(
+                "  {}",
+                describe_earlier_ends(&st.mode, &st.mode_at_earlier_ends)
+            );
+        }
         if let Some(b) = &st.blocking_laws {
             println!("  {}", describe_blocking_laws(b));
         }
+    }
+}
+
+/// One line on whether the stage's mode holds had the run stopped earlier.
+fn describe_earlier_ends(
+    mode: &str,
+    earlier: &[foulsim::diagnostics::fouling::ModeAtEnd],
+) -> String {
+    let ends = earlier
+        .iter()
+        .map(|m| format!("{:.2} µs", m.t_end * 1e6))
+        .collect::<Vec<_>>()
+        .join(" and ");
+    if earlier.iter().all(|m| m.mode == mode) {
+        format!("the mode is the same with the stage stopped at {ends}")
+    } else {
+        let each = earlier
+            .iter()
+            .map(|m| format!("{} at {:.2} µs", m.mode, m.t_end * 1e6))
+            .collect::<Vec<_>>()
+            .join(", ");
+        format!("the mode turns on where the run stopped: stopped earlier it reads {each}")
     }
 }
 

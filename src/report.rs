@@ -16,7 +16,7 @@ use crate::config::setup::Setup;
 use crate::config::{parse_scenario, Scenario};
 use crate::diagnostics::blocking_laws::{self, BlockingLaws};
 use crate::diagnostics::effective_area::{effective_area, EffectiveArea};
-use crate::diagnostics::fouling::{classify, smoothing_window};
+use crate::diagnostics::fouling::{classify, modes_at_earlier_ends, smoothing_window, ModeAtEnd};
 use crate::diagnostics::regions::{region_counts, RegionCounts};
 use crate::geometry::MembraneGeometry;
 use crate::output::plot::{line_plot, particle_picture, Series};
@@ -46,6 +46,11 @@ pub struct StageSummary {
     pub mode: String,
     /// Inflection time of Rt(t) (the + → − change of Rt''), s; null if none.
     pub inflection_time: Option<f64>,
+    /// The mode the same rule gives on the stage cut short by one and by two smoothing
+    /// windows (its last 10 % and 20 %), each with the window of its shorter length: a
+    /// verdict that differs from `mode` here turns on where the run stopped. Empty in a
+    /// backwash.
+    pub mode_at_earlier_ends: Vec<ModeAtEnd>,
     /// Sign changes of the smoothed Rt'': (t, "+-" or "-+").
     pub sign_changes: Vec<(f64, String)>,
     /// The smoothing window of Rt'', s.
@@ -464,6 +469,19 @@ fn stage_summaries(
         let window = smoothing_window(stage.duration, s.output.every);
         let shape = classify(&t, &rt, window, stage.pressure_factor);
         let last = part.last().expect("non-empty");
+        let mode_at_earlier_ends = if stage.pressure_factor > 0.0 {
+            let ends = [1.0, 2.0].map(|k| last.t - k * window);
+            modes_at_earlier_ends(
+                &t,
+                &rt,
+                t_begin,
+                s.output.every,
+                stage.pressure_factor,
+                &ends,
+            )
+        } else {
+            Vec::new()
+        };
         let deposit_change = DepositChange::over(part, window);
         out.push(StageSummary {
             name: stage.name.clone(),
@@ -480,6 +498,7 @@ fn stage_summaries(
             rt_end: tmp / (mu * last.flux_mean),
             mode: shape.mode,
             inflection_time: shape.inflection_time,
+            mode_at_earlier_ends,
             sign_changes: shape.sign_changes,
             smoothing_window: window,
             halves: shape.halves,

@@ -175,7 +175,13 @@ fn noisy_run_takes_j0_as_a_mean() {
 fn report_redraws_plots_and_summary_from_the_files() {
     let dir = common::fresh_dir("report");
     let mut args = common::TWO_PARTICLE_RUN.to_vec();
-    args.extend(["--set", "output.every=2e-9"]);
+    // Long enough to hold the stage cut short by two smoothing windows (14 ns each).
+    args.extend([
+        "--set",
+        "output.every=2e-9",
+        "--set",
+        "stage.0.duration=6e-8",
+    ]);
     common::foulsim_ok(&args, &dir);
     let plots = [
         "flux_vs_volume.png",
@@ -215,6 +221,18 @@ fn report_redraws_plots_and_summary_from_the_files() {
         .as_array()
         .unwrap();
     assert_eq!(laws.len(), 4, "{laws:?}");
+    // The mode is read again on the stage cut short by one and two smoothing windows.
+    let stage = &again["stages"][0];
+    let earlier = stage["mode_at_earlier_ends"].as_array().unwrap();
+    assert_eq!(earlier.len(), 2, "{earlier:?}");
+    let t_end = stage["t_end"].as_f64().unwrap();
+    let window = stage["smoothing_window"].as_f64().unwrap();
+    for (k, m) in earlier.iter().enumerate() {
+        let end = m["t_end"].as_f64().unwrap();
+        let cut = t_end - (k + 1) as f64 * window;
+        assert!(end <= cut && end > cut - window, "{m} against {cut}");
+        assert!(!m["mode"].as_str().unwrap().is_empty(), "{m}");
+    }
     for key in [
         "passed",
         "washed_away",

@@ -336,6 +336,40 @@ pub fn classify(t: &[f64], rt: &[f64], window: f64, pressure_factor: f64) -> Sta
     shape
 }
 
+/// The rule's verdict on a stage that had stopped earlier.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModeAtEnd {
+    /// The last sample of the shortened stage, s.
+    pub t_end: f64,
+    pub mode: String,
+}
+
+/// The mode [`classify`] gives on the samples up to each of `ends` (s), each with the
+/// smoothing window of a stage that long from `t_begin`, as a run stopped there would
+/// have read it. Rt of one pore rises by steps, and a half's mean curvature can turn on
+/// which steps fall near the half's ends: where these differ from the whole stage's
+/// mode, the verdict depends on where the run stopped.
+pub fn modes_at_earlier_ends(
+    t: &[f64],
+    rt: &[f64],
+    t_begin: f64,
+    every: f64,
+    pressure_factor: f64,
+    ends: &[f64],
+) -> Vec<ModeAtEnd> {
+    ends.iter()
+        .filter_map(|&end| {
+            let n = t.partition_point(|&ti| ti <= end);
+            let t_end = *t[..n].last()?;
+            let window = smoothing_window(end - t_begin, every);
+            Some(ModeAtEnd {
+                t_end,
+                mode: classify(&t[..n], &rt[..n], window, pressure_factor).mode,
+            })
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -369,6 +403,32 @@ mod tests {
         assert_eq!(r.mode, "cake");
         assert_eq!(r.inflection_time, None);
         assert_eq!(classify(&t, &c, 2e-6, -8.0).mode, "backwash");
+    }
+
+    #[test]
+    fn a_verdict_is_checked_against_earlier_ends() {
+        let t: Vec<f64> = (1..=200).map(|i| i as f64 * 0.05e-6).collect();
+        let ends = [9e-6, 8e-6];
+        // The cake law keeps its verdict when the stage is cut short.
+        let cake: Vec<f64> = t.iter().map(|t| (1.0 + t / 1e-6).sqrt()).collect();
+        let cut = modes_at_earlier_ends(&t, &cake, 0.0, 0.05e-6, 1.0, &ends);
+        assert_eq!(cut.len(), 2);
+        assert_relative_eq!(cut[0].t_end, 9e-6, max_relative = 1e-9);
+        assert_relative_eq!(cut[1].t_end, 8e-6, max_relative = 1e-9);
+        assert!(cut.iter().all(|m| m.mode == "cake"), "{cut:?}");
+        // A logistic S whose turn lies late in the stage: the whole stage reads "pore
+        // filling then cake", but stopped before the turn had been seen, it reads
+        // "pore filling".
+        let s: Vec<f64> = t
+            .iter()
+            .map(|t| 1.0 + 1.0 / (1.0 + (-(t - 7e-6) / 0.8e-6).exp()))
+            .collect();
+        let window = smoothing_window(10e-6, 0.05e-6);
+        assert_eq!(classify(&t, &s, window, 1.0).mode, "pore filling then cake");
+        let cut = modes_at_earlier_ends(&t, &s, 0.0, 0.05e-6, 1.0, &[7e-6]);
+        assert_eq!(cut[0].mode, "pore filling", "{cut:?}");
+        // No sample before the end: no verdict.
+        assert!(modes_at_earlier_ends(&t, &s, 0.0, 0.05e-6, 1.0, &[0.01e-6]).is_empty());
     }
 
     #[test]
