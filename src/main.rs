@@ -43,6 +43,10 @@ enum Command {
         /// from its end, e.g. --until 10e-6.
         #[arg(long, value_name = "SECONDS")]
         until: Option<f64>,
+        /// Add existence profiles at these times (s, comma-separated), each window after
+        /// the checkpoint, e.g. --existence-times 12e-6,15e-6.
+        #[arg(long, value_name = "SECONDS", value_delimiter = ',')]
+        existence_times: Vec<f64>,
     },
     /// Redraw the plots and rewrite summary.json of a run from its files.
     Report {
@@ -217,9 +221,13 @@ fn execute(command: Command) -> anyhow::Result<ExitCode> {
             print_summary(&summary, &dir);
             Ok(ExitCode::SUCCESS)
         }
-        Command::Resume { dir, until } => {
+        Command::Resume {
+            dir,
+            until,
+            existence_times,
+        } => {
             foulsim::simulation::install_interrupt_handler()?;
-            let summary = foulsim::simulation::resume(&dir, until)?;
+            let summary = foulsim::simulation::resume(&dir, until, &existence_times)?;
             print_summary(&summary, &dir);
             Ok(ExitCode::SUCCESS)
         }

@@ -266,6 +266,76 @@ fn a_finished_run_carried_on_with_until_repeats_the_longer_run() {
     );
 }
 
+/// `resume --existence-times`: a profile added on resume is the one a run started with
+/// that time records, bit for bit; a time whose window began before the checkpoint is
+/// refused, naming the option, the value and the checkpoint, before any work.
+#[test]
+fn existence_times_added_on_resume_repeat_a_run_started_with_them() {
+    let (head, rest) = SCENARIO
+        .split_once("[[stage]]\nname = \"backwash\"")
+        .unwrap();
+    let output = &rest[rest.find("[output]").unwrap()..];
+    let scenarios = common::fresh_dir("existence-scenario");
+    std::fs::create_dir_all(&scenarios).unwrap();
+    let file = |name: &str, duration: &str, times: &str| {
+        let text = format!("{head}{output}")
+            .replace("duration = 0.2e-6", &format!("duration = {duration}"))
+            .replace(
+                "existence_times = [0.03e-6, 0.1e-6, 0.21e-6]",
+                &format!("existence_times = {times}"),
+            );
+        let path = scenarios.join(name);
+        std::fs::write(&path, text).unwrap();
+        path.to_str().unwrap().to_string()
+    };
+    let short = file("short.toml", "0.104e-6", "[0.03e-6]");
+    let long = file("long.toml", "0.16e-6", "[0.03e-6, 0.12e-6, 0.15e-6]");
+    let whole = common::fresh_dir("existence-whole");
+    common::foulsim_ok(&["run", &long], &whole);
+    let carried = common::fresh_dir("existence-carried");
+    common::foulsim_ok(&["run", &short], &carried);
+    let resume = |times: &str| {
+        Command::new(env!("CARGO_BIN_EXE_foulsim"))
+            .args(["resume", carried.to_str().unwrap(), "--until", "0.16e-6"])
+            .args(["--existence-times", times])
+            .output()
+            .unwrap()
+    };
+    // The checkpoint is at the end, 0.104 µs: a window of 0.01 µs ending at 0.11 µs
+    // began before it.
+    let early = resume("0.15e-6,0.11e-6");
+    assert!(!early.status.success());
+    let why = String::from_utf8_lossy(&early.stderr);
+    assert!(
+        why.contains("--existence-times 1.1e-7") && why.contains("checkpoint at 0.1040 µs"),
+        "{why}"
+    );
+    assert!(!why.contains("resuming"), "work began: {why}");
+    let r = resume("0.15e-6,0.12e-6,0.03e-6");
+    let log = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{log}");
+    for name in ["timeseries.csv", "existence.csv"] {
+        assert_eq!(
+            std::fs::read_to_string(carried.join(name)).unwrap(),
+            std::fs::read_to_string(whole.join(name)).unwrap(),
+            "{name}"
+        );
+    }
+    let columns = std::fs::read_to_string(carried.join("existence.csv")).unwrap();
+    assert!(
+        columns.starts_with("x,t=3e-8,t=1.2e-7,t=1.5e-7\n"),
+        "{}",
+        columns.lines().next().unwrap()
+    );
+    // scenario.toml lists them, for `report` and a later resume.
+    let toml = std::fs::read_to_string(carried.join("scenario.toml")).unwrap();
+    let scenario = foulsim::config::parse_scenario(&toml, &[]).unwrap();
+    assert_eq!(
+        scenario.output.existence_times,
+        vec![0.03e-6, 0.12e-6, 0.15e-6]
+    );
+}
+
 /// A run that goes unstable stops with what, where, when and in which stage, and keeps
 /// the last checkpoint from before: here a backwash at −40 × pressure breaks the
 /// advective CFL bound after a clean filtration stage that checkpointed.

@@ -89,6 +89,15 @@ impl ExistenceRecorder {
         }
     }
 
+    /// Adds a requested time whose window has not begun, keeping the times in order
+    /// (`resume --existence-times`); `nx` bins.
+    pub fn add_time(&mut self, t: f64, nx: usize) {
+        let k = self.times.partition_point(|&tk| tk < t);
+        self.times.insert(k, t);
+        self.sums.insert(k, vec![0.0; nx]);
+        self.counts.insert(k, 0);
+    }
+
     /// True when step time t (step dt) falls in the window (t_k − window, t_k].
     fn in_window(&self, tk: f64, t: f64, dt: f64) -> bool {
         t > tk - self.window - 0.5 * dt && t <= tk + 0.5 * dt

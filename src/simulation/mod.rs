@@ -233,8 +233,10 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
 /// `scenario.toml`, when it wrote none), cutting `timeseries.csv` and `particles.csv` back
 /// to the checkpoint and rewriting what came after. With `until` (s) the last stage is
 /// lengthened so that the run ends then: a finished run goes on from its end checkpoint,
-/// as if it had been started with that duration.
-pub fn resume(dir: &Path, until: Option<f64>) -> anyhow::Result<Summary> {
+/// as if it had been started with that duration. `existence_times` (s) are added to
+/// `output.existence_times`; each one's window must come after the checkpoint, since the
+/// steps before it were not sampled.
+pub fn resume(dir: &Path, until: Option<f64>, existence_times: &[f64]) -> anyhow::Result<Summary> {
     let Some(c) = Checkpoint::read(dir)? else {
         let path = dir.join("scenario.toml");
         let text = std::fs::read_to_string(&path).with_context(|| {
@@ -247,11 +249,13 @@ pub fn resume(dir: &Path, until: Option<f64>) -> anyhow::Result<Summary> {
             "no checkpoint in {}: starting the run again from t = 0",
             dir.display()
         );
-        let s = ending_at(parse_scenario(&text, &[])?, until, 0.0)?;
+        let mut s = ending_at(parse_scenario(&text, &[])?, until, 0.0)?;
+        with_existence_times(&mut s, existence_times, None)?;
         return run(Setup::new(s), dir);
     };
-    let s = ending_at(parse_scenario(&c.scenario, &[])?, until, c.time)?;
-    if until.is_some() {
+    let mut s = ending_at(parse_scenario(&c.scenario, &[])?, until, c.time)?;
+    let added = with_existence_times(&mut s, existence_times, Some(c.time))?;
+    if until.is_some() || !added.is_empty() {
         std::fs::write(dir.join("scenario.toml"), s.to_toml())?;
     }
     let setup = Setup::new(s);
@@ -268,6 +272,10 @@ pub fn resume(dir: &Path, until: Option<f64>) -> anyhow::Result<Summary> {
     }
     model.time = c.time;
     model.steps = c.steps;
+    let mut state = c.run;
+    for &t in &added {
+        state.existence.add_time(t, model.fluid.grid.nx);
+    }
     describe(&model);
     eprintln!(
         "resuming {} at t = {:.4} µs (step {})",
@@ -290,10 +298,59 @@ pub fn resume(dir: &Path, until: Option<f64>) -> anyhow::Result<Summary> {
     // run's, or a `report`'s) no longer describes it.
     let _ = std::fs::remove_file(dir.join("summary.json"));
     let writers = Writers {
-        timeseries: reopen("timeseries.csv", c.run.timeseries_len)?,
-        particles: reopen("particles.csv", c.run.particles_len)?,
+        timeseries: reopen("timeseries.csv", state.timeseries_len)?,
+        particles: reopen("particles.csv", state.particles_len)?,
     };
-    drive(model, c.run, writers, dir)
+    drive(model, state, writers, dir)
+}
+
+/// Adds `times` (s) to the scenario's `output.existence_times`, in order, leaving out
+/// those it has already; returns the ones added. Resuming from a checkpoint at `from`,
+/// each time's window (t − output.existence_window, t] must begin after it: the steps
+/// before were not sampled, and a window missing them would not be the window a run
+/// started with that time records.
+fn with_existence_times(
+    s: &mut Scenario,
+    times: &[f64],
+    from: Option<f64>,
+) -> anyhow::Result<Vec<f64>> {
+    let (dt, window) = (s.numerics.dt, s.output.existence_window);
+    let mut added = Vec::new();
+    for &t in times {
+        if !(t.is_finite() && t >= 0.0) {
+            bail!("--existence-times {t:e}: expected a time ≥ 0 in s");
+        }
+        let have = s.output.existence_times.iter().chain(&added);
+        if have.into_iter().any(|&tk| (tk - t).abs() < 0.5 * dt) {
+            continue;
+        }
+        if let Some(from) = from {
+            // Steps lie at whole multiples of dt and a window takes those after
+            // t − window − dt/2: its first must come after the checkpoint's.
+            if t - window - 0.5 * dt < from - 0.25 * dt {
+                bail!(
+                    "--existence-times {t:e}: expected a time (s) whose window of output.existence_window = {window:e} s begins after the run's checkpoint at {:.4} µs, so at {:.4} µs or later",
+                    from * 1e6,
+                    (from + window + dt) * 1e6
+                );
+            }
+        }
+        added.push(t);
+    }
+    s.output.existence_times.extend(&added);
+    s.output.existence_times.sort_by(f64::total_cmp);
+    s.validate()?;
+    if !added.is_empty() {
+        eprintln!(
+            "existence profiles added at {} µs",
+            added
+                .iter()
+                .map(|t| format!("{:.4}", t * 1e6))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    Ok(added)
 }
 
 /// The scenario with its last stage lengthened (or shortened) to end at `until`, which
