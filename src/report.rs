@@ -16,7 +16,9 @@ use crate::config::setup::Setup;
 use crate::config::{parse_scenario, Scenario};
 use crate::diagnostics::blocking_laws::{self, BlockingLaws};
 use crate::diagnostics::effective_area::{effective_area, EffectiveArea};
-use crate::diagnostics::fouling::{classify, modes_at_earlier_ends, smoothing_window, ModeAtEnd};
+use crate::diagnostics::fouling::{
+    classify, modes_at_earlier_ends, settled_start, smoothing_window, ModeAtEnd,
+};
 use crate::diagnostics::regions::{region_counts, RegionCounts};
 use crate::geometry::MembraneGeometry;
 use crate::output::plot::{line_plot, particle_picture, Series};
@@ -47,9 +49,10 @@ pub struct StageSummary {
     /// Inflection time of Rt(t) (the + → − change of Rt''), s; null if none.
     pub inflection_time: Option<f64>,
     /// The mode the same rule gives on the stage cut short by one and by two smoothing
-    /// windows (its last 10 % and 20 %), each with the window of its shorter length: a
-    /// verdict that differs from `mode` here turns on where the run stopped. Empty in a
-    /// backwash.
+    /// windows (for a stage run to its end and sampled often enough, its last 10 % and
+    /// 20 %), each read as a run configured that long would be (its start-up and window
+    /// from the shorter duration): a verdict that differs from `mode` here turns on where
+    /// the run stopped. Empty in a backwash.
     pub mode_at_earlier_ends: Vec<ModeAtEnd>,
     /// Sign changes of the smoothed Rt'': (t, "+-" or "-+").
     pub sign_changes: Vec<(f64, String)>,
@@ -459,26 +462,19 @@ fn stage_summaries(
             continue;
         };
         let t_begin = first.t - s.output.every;
-        // Rows are time-ordered, so the settled rows are a suffix.
-        let skip = all.partition_point(|r| r.t - t_begin < settle.min(0.5 * stage.duration));
-        let skip = if all.len() - skip >= 2 { skip } else { 0 };
-        let part = &all[skip..];
         let tmp = tmp0 * stage.pressure_factor;
-        let t: Vec<f64> = part.iter().map(|r| r.t).collect();
-        let rt: Vec<f64> = part.iter().map(|r| tmp / (mu * r.flux_mean)).collect();
+        let t_all: Vec<f64> = all.iter().map(|r| r.t).collect();
+        let rt_all: Vec<f64> = all.iter().map(|r| tmp / (mu * r.flux_mean)).collect();
+        let skip = settled_start(&t_all, t_begin, stage.duration, settle);
+        let part = &all[skip..];
+        let (t, rt) = (&t_all[skip..], &rt_all[skip..]);
         let window = smoothing_window(stage.duration, s.output.every);
-        let shape = classify(&t, &rt, window, stage.pressure_factor);
+        let shape = classify(t, rt, window, stage.pressure_factor);
         let last = part.last().expect("non-empty");
         let mode_at_earlier_ends = if stage.pressure_factor > 0.0 {
             let ends = [1.0, 2.0].map(|k| last.t - k * window);
-            modes_at_earlier_ends(
-                &t,
-                &rt,
-                t_begin,
-                s.output.every,
-                stage.pressure_factor,
-                &ends,
-            )
+            let (every, pf) = (s.output.every, stage.pressure_factor);
+            modes_at_earlier_ends(&t_all, &rt_all, t_begin, every, settle, pf, &ends)
         } else {
             Vec::new()
         };
@@ -514,7 +510,7 @@ fn stage_summaries(
             effective_area_start: None,
             effective_area_end: None,
         });
-        for ((ti, ri), c) in t.iter().zip(&rt).zip(&shape.second_derivative) {
+        for ((ti, ri), c) in t.iter().zip(rt).zip(&shape.second_derivative) {
             curvature.push((*ti, stage.name.clone(), *ri, c.value, c.error));
         }
     }

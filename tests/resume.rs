@@ -289,7 +289,11 @@ fn existence_times_added_on_resume_repeat_a_run_started_with_them() {
         path.to_str().unwrap().to_string()
     };
     let short = file("short.toml", "0.104e-6", "[0.03e-6]");
-    let long = file("long.toml", "0.16e-6", "[0.03e-6, 0.12e-6, 0.15e-6]");
+    let long = file(
+        "long.toml",
+        "0.16e-6",
+        "[0.03e-6, 0.1143e-6, 0.12e-6, 0.15e-6]",
+    );
     let whole = common::fresh_dir("existence-whole");
     common::foulsim_ok(&["run", &long], &whole);
     let carried = common::fresh_dir("existence-carried");
@@ -301,17 +305,28 @@ fn existence_times_added_on_resume_repeat_a_run_started_with_them() {
             .output()
             .unwrap()
     };
-    // The checkpoint is at the end, 0.104 µs: a window of 0.01 µs ending at 0.11 µs
-    // began before it.
-    let early = resume("0.15e-6,0.11e-6");
-    assert!(!early.status.success());
-    let why = String::from_utf8_lossy(&early.stderr);
-    assert!(
-        why.contains("--existence-times 1.1e-7") && why.contains("checkpoint at 0.1040 µs"),
-        "{why}"
-    );
-    assert!(!why.contains("resuming"), "work began: {why}");
-    let r = resume("0.15e-6,0.12e-6,0.03e-6");
+    // The checkpoint is at the end, 0.104 µs (step 260 of dt = 0.4 ns): a window of
+    // 0.01 µs takes the steps after t − 0.01 µs − dt/2, so the earliest time it can be
+    // added at is 0.1142 µs; 0.11415 µs would hold the checkpoint's step. A time past the
+    // run's end is refused too.
+    for (times, value, why_not) in [
+        (
+            "0.15e-6,0.11415e-6",
+            "1.1415e-7",
+            "checkpoint at 0.1040 µs, so at 0.1142 µs or later",
+        ),
+        ("0.2e-6", "2e-7", "by the run's end at 0.1600 µs"),
+    ] {
+        let refused = resume(times);
+        assert!(!refused.status.success());
+        let why = String::from_utf8_lossy(&refused.stderr);
+        assert!(
+            why.contains(&format!("--existence-times {value}")) && why.contains(why_not),
+            "{why}"
+        );
+        assert!(!why.contains("resuming"), "work began: {why}");
+    }
+    let r = resume("0.15e-6,0.12e-6,0.03e-6,0.1143e-6");
     let log = String::from_utf8_lossy(&r.stderr);
     assert!(r.status.success(), "{log}");
     for name in ["timeseries.csv", "existence.csv"] {
@@ -323,7 +338,7 @@ fn existence_times_added_on_resume_repeat_a_run_started_with_them() {
     }
     let columns = std::fs::read_to_string(carried.join("existence.csv")).unwrap();
     assert!(
-        columns.starts_with("x,t=3e-8,t=1.2e-7,t=1.5e-7\n"),
+        columns.starts_with("x,t=3e-8,t=1.143e-7,t=1.2e-7,t=1.5e-7\n"),
         "{}",
         columns.lines().next().unwrap()
     );
@@ -332,7 +347,7 @@ fn existence_times_added_on_resume_repeat_a_run_started_with_them() {
     let scenario = foulsim::config::parse_scenario(&toml, &[]).unwrap();
     assert_eq!(
         scenario.output.existence_times,
-        vec![0.03e-6, 0.12e-6, 0.15e-6]
+        vec![0.03e-6, 0.1143e-6, 0.12e-6, 0.15e-6]
     );
 }
 

@@ -175,10 +175,11 @@ fn noisy_run_takes_j0_as_a_mean() {
 fn report_redraws_plots_and_summary_from_the_files() {
     let dir = common::fresh_dir("report");
     let mut args = common::TWO_PARTICLE_RUN.to_vec();
-    // Long enough to hold the stage cut short by two smoothing windows (14 ns each).
+    // Long and finely sampled enough for the rule to read the stage cut short by two
+    // smoothing windows (7 rows, 7 ns, each): 46 ns, its start-up (at most half) left out.
     args.extend([
         "--set",
-        "output.every=2e-9",
+        "output.every=1e-9",
         "--set",
         "stage.0.duration=6e-8",
     ]);
@@ -231,7 +232,12 @@ fn report_redraws_plots_and_summary_from_the_files() {
         let end = m["t_end"].as_f64().unwrap();
         let cut = t_end - (k + 1) as f64 * window;
         assert!(end <= cut && end > cut - window, "{m} against {cut}");
-        assert!(!m["mode"].as_str().unwrap().is_empty(), "{m}");
+        // Long enough for the rule to read it: not too short for a window or the fits.
+        let mode = m["mode"].as_str().unwrap();
+        assert!(
+            !mode.contains("shorter than the smoothing window") && !mode.contains("too few"),
+            "{m}"
+        );
     }
     for key in [
         "passed",

@@ -68,6 +68,12 @@ pub fn existence_profile(
     p
 }
 
+/// The time after which a step belongs to the window of length `window` ending at `tk`
+/// (steps dt apart): the window takes the steps with t > this and t ≤ tk + dt/2.
+pub fn window_opens(tk: f64, window: f64, dt: f64) -> f64 {
+    tk - window - 0.5 * dt
+}
+
 /// Window means of P(x) at the requested times (kept in checkpoints).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ExistenceRecorder {
@@ -89,8 +95,8 @@ impl ExistenceRecorder {
         }
     }
 
-    /// Adds a requested time whose window has not begun, keeping the times in order
-    /// (`resume --existence-times`); `nx` bins.
+    /// Adds a requested time whose window has not begun (`resume --existence-times`),
+    /// before the first later one, as the scenario's list has it; `nx` bins.
     pub fn add_time(&mut self, t: f64, nx: usize) {
         let k = self.times.partition_point(|&tk| tk < t);
         self.times.insert(k, t);
@@ -100,7 +106,7 @@ impl ExistenceRecorder {
 
     /// True when step time t (step dt) falls in the window (t_k − window, t_k].
     fn in_window(&self, tk: f64, t: f64, dt: f64) -> bool {
-        t > tk - self.window - 0.5 * dt && t <= tk + 0.5 * dt
+        t > window_opens(tk, self.window, dt) && t <= tk + 0.5 * dt
     }
 
     /// True when time t falls in some requested window.

@@ -344,16 +344,31 @@ pub struct ModeAtEnd {
     pub mode: String,
 }
 
-/// The mode [`classify`] gives on the samples up to each of `ends` (s), each with the
-/// smoothing window of a stage that long from `t_begin`, as a run stopped there would
-/// have read it. Rt of one pore rises by steps, and a half's mean curvature can turn on
-/// which steps fall near the half's ends: where these differ from the whole stage's
-/// mode, the verdict depends on where the run stopped.
+/// The first sample after the flow's start-up in a stage that began at `t_begin` and
+/// lasts `duration`: the first whose time since `t_begin` reaches `settle` (the clean
+/// flow's time to steady), or half the stage if that is shorter; 0 where fewer than two
+/// samples would be left. `t` is time-ordered.
+pub fn settled_start(t: &[f64], t_begin: f64, duration: f64, settle: f64) -> usize {
+    let skip = t.partition_point(|&ti| ti - t_begin < settle.min(0.5 * duration));
+    if t.len() - skip >= 2 {
+        skip
+    } else {
+        0
+    }
+}
+
+/// The mode [`classify`] gives on the stage's samples (`t`, `rt`: all of them, the
+/// start-up's included) up to each of `ends` (s), each read as the stage of a run
+/// configured to end at that sample: its start-up ([`settled_start`]) and its
+/// smoothing window from that shorter duration. Rt of one pore rises by steps, and a
+/// half's mean curvature can turn on which steps fall near the half's ends: where these
+/// differ from the whole stage's mode, the verdict depends on where the run stopped.
 pub fn modes_at_earlier_ends(
     t: &[f64],
     rt: &[f64],
     t_begin: f64,
     every: f64,
+    settle: f64,
     pressure_factor: f64,
     ends: &[f64],
 ) -> Vec<ModeAtEnd> {
@@ -361,10 +376,12 @@ pub fn modes_at_earlier_ends(
         .filter_map(|&end| {
             let n = t.partition_point(|&ti| ti <= end);
             let t_end = *t[..n].last()?;
-            let window = smoothing_window(end - t_begin, every);
+            let duration = t_end - t_begin;
+            let skip = settled_start(&t[..n], t_begin, duration, settle);
+            let window = smoothing_window(duration, every);
             Some(ModeAtEnd {
                 t_end,
-                mode: classify(&t[..n], &rt[..n], window, pressure_factor).mode,
+                mode: classify(&t[skip..n], &rt[skip..n], window, pressure_factor).mode,
             })
         })
         .collect()
@@ -411,7 +428,7 @@ mod tests {
         let ends = [9e-6, 8e-6];
         // The cake law keeps its verdict when the stage is cut short.
         let cake: Vec<f64> = t.iter().map(|t| (1.0 + t / 1e-6).sqrt()).collect();
-        let cut = modes_at_earlier_ends(&t, &cake, 0.0, 0.05e-6, 1.0, &ends);
+        let cut = modes_at_earlier_ends(&t, &cake, 0.0, 0.05e-6, 0.0, 1.0, &ends);
         assert_eq!(cut.len(), 2);
         assert_relative_eq!(cut[0].t_end, 9e-6, max_relative = 1e-9);
         assert_relative_eq!(cut[1].t_end, 8e-6, max_relative = 1e-9);
@@ -425,10 +442,10 @@ mod tests {
             .collect();
         let window = smoothing_window(10e-6, 0.05e-6);
         assert_eq!(classify(&t, &s, window, 1.0).mode, "pore filling then cake");
-        let cut = modes_at_earlier_ends(&t, &s, 0.0, 0.05e-6, 1.0, &[7e-6]);
+        let cut = modes_at_earlier_ends(&t, &s, 0.0, 0.05e-6, 0.0, 1.0, &[7e-6]);
         assert_eq!(cut[0].mode, "pore filling", "{cut:?}");
         // No sample before the end: no verdict.
-        assert!(modes_at_earlier_ends(&t, &s, 0.0, 0.05e-6, 1.0, &[0.01e-6]).is_empty());
+        assert!(modes_at_earlier_ends(&t, &s, 0.0, 0.05e-6, 0.0, 1.0, &[0.01e-6]).is_empty());
     }
 
     #[test]

@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 use crate::config::setup::Setup;
 use crate::config::{parse_scenario, Scenario};
 use crate::coupling::feed::Feed;
-use crate::diagnostics::existence::{existence_profile, ExistenceRecorder};
+use crate::diagnostics::existence::{existence_profile, window_opens, ExistenceRecorder};
 use crate::diagnostics::regions::region_counts;
 use crate::diagnostics::SteadyDetector;
 use crate::grid::{Grid, Location};
@@ -304,41 +304,48 @@ pub fn resume(dir: &Path, until: Option<f64>, existence_times: &[f64]) -> anyhow
     drive(model, state, writers, dir)
 }
 
-/// Adds `times` (s) to the scenario's `output.existence_times`, in order, leaving out
-/// those it has already; returns the ones added. Resuming from a checkpoint at `from`,
-/// each time's window (t − output.existence_window, t] must begin after it: the steps
-/// before were not sampled, and a window missing them would not be the window a run
-/// started with that time records.
+/// Adds `times` (s) to the scenario's `output.existence_times`, each before the first
+/// later one (as `ExistenceRecorder::add_time` does, so the two lists stay alike),
+/// leaving out those it has already; returns the ones added, in the order given. Each
+/// must come by the run's end; resuming from a checkpoint at `from`, each one's window
+/// must open after it: the steps before were not sampled, and a window missing them
+/// would not be the one a run started with that time records.
 fn with_existence_times(
     s: &mut Scenario,
     times: &[f64],
     from: Option<f64>,
 ) -> anyhow::Result<Vec<f64>> {
     let (dt, window) = (s.numerics.dt, s.output.existence_window);
+    let end: f64 = s.stage.iter().map(|st| st.duration).sum();
     let mut added = Vec::new();
     for &t in times {
         if !(t.is_finite() && t >= 0.0) {
             bail!("--existence-times {t:e}: expected a time ≥ 0 in s");
         }
-        let have = s.output.existence_times.iter().chain(&added);
-        if have.into_iter().any(|&tk| (tk - t).abs() < 0.5 * dt) {
+        let have = &s.output.existence_times;
+        if have.iter().any(|&tk| (tk - t).abs() < 0.5 * dt) {
             continue;
         }
+        if t > end + 0.5 * dt {
+            bail!(
+                "--existence-times {t:e}: expected a time (s) by the run's end at {:.4} µs (--until carries the run further)",
+                end * 1e6
+            );
+        }
         if let Some(from) = from {
-            // Steps lie at whole multiples of dt and a window takes those after
-            // t − window − dt/2: its first must come after the checkpoint's.
-            if t - window - 0.5 * dt < from - 0.25 * dt {
+            // The same bound as the recorder's: the step at `from` is the checkpoint's.
+            if from > window_opens(t, window, dt) {
                 bail!(
-                    "--existence-times {t:e}: expected a time (s) whose window of output.existence_window = {window:e} s begins after the run's checkpoint at {:.4} µs, so at {:.4} µs or later",
+                    "--existence-times {t:e}: expected a time (s) whose window of output.existence_window = {window:e} s opens after the run's checkpoint at {:.4} µs, so at {:.4} µs or later",
                     from * 1e6,
-                    (from + window + dt) * 1e6
+                    (from + window + 0.5 * dt) * 1e6
                 );
             }
         }
+        let k = have.partition_point(|&tk| tk < t);
+        s.output.existence_times.insert(k, t);
         added.push(t);
     }
-    s.output.existence_times.extend(&added);
-    s.output.existence_times.sort_by(f64::total_cmp);
     s.validate()?;
     if !added.is_empty() {
         eprintln!(
