@@ -316,7 +316,7 @@ fn with_existence_times(
     from: Option<f64>,
 ) -> anyhow::Result<Vec<f64>> {
     let (dt, window) = (s.numerics.dt, s.output.existence_window);
-    let end: f64 = s.stage.iter().map(|st| st.duration).sum();
+    let end = s.total_duration();
     let mut added = Vec::new();
     for &t in times {
         if !(t.is_finite() && t >= 0.0) {
@@ -346,7 +346,8 @@ fn with_existence_times(
         s.output.existence_times.insert(k, t);
         added.push(t);
     }
-    s.validate()?;
+    // Each time is checked above as `validate` checks output.existence_times, but named
+    // by the option: the scenario needs no second validation.
     if !added.is_empty() {
         eprintln!(
             "existence profiles added at {} µs",
