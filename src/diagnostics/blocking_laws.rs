@@ -120,11 +120,27 @@ impl HermiaExponent {
         self.range[0] > EXPONENT_RANGE[0] || self.range[1] < EXPONENT_RANGE[1]
     }
 
+    /// The end of [`EXPONENT_RANGE`] the least residual lies at, if any: the residual
+    /// still falls there, so the best n lies at or beyond it and `n` is a bound, not an
+    /// estimate (a flux that is nearly flat in V, or that closes at once).
+    pub fn scan_end(&self) -> Option<f64> {
+        EXPONENT_RANGE
+            .into_iter()
+            .find(|&end| (self.n - end).abs() < 1e-6)
+    }
+
     /// "n [low, high]" to two decimals, as `run`/`report` print it and the plots label
-    /// it; None where n is undetermined.
+    /// it, or "≤ -2.00 (the scan's end)" where n lies at an end of the scan; None where n
+    /// is undetermined.
     pub fn with_range(&self) -> Option<String> {
-        self.is_determined()
-            .then(|| format!("{:.2} [{:.2}, {:.2}]", self.n, self.range[0], self.range[1]))
+        if !self.is_determined() {
+            return None;
+        }
+        Some(match self.scan_end() {
+            Some(end) if end == EXPONENT_RANGE[0] => format!("≤ {end:.2} (the scan's end)"),
+            Some(end) => format!("≥ {end:.2} (the scan's end)"),
+            None => format!("{:.2} [{:.2}, {:.2}]", self.n, self.range[0], self.range[1]),
+        })
     }
 }
 
@@ -591,6 +607,40 @@ mod tests {
         for (&vi, &ji) in v[50..].iter().zip(&j[50..]) {
             assert_relative_eq!(second.fit.flux_at(vi), ji, max_relative = 1e-6);
         }
+    }
+
+    /// A law whose exponent lies past an end of the scan is read as a bound at that end,
+    /// and one inside it as an estimate with its range.
+    #[test]
+    fn an_exponent_past_the_scan_is_a_bound() {
+        let v: Vec<f64> = (0..60).map(|i| i as f64 * 2e-8).collect();
+        for (n, text) in [
+            (-3.0, "≤ -2.00 (the scan's end)"),
+            (6.0, "≥ 5.00 (the scan's end)"),
+        ] {
+            // Hermia's law through J = 0.8 m/s at V = 0, with k chosen so that J falls
+            // to about a quarter over the span.
+            let k = (0.2f64.powf(n - 1.0) - 0.8f64.powf(n - 1.0)) / ((1.0 - n) * v[59]);
+            let j: Vec<f64> = v
+                .iter()
+                .map(|&vi| hermia_flux(n, k, 0.0, 0.8, vi))
+                .collect();
+            let e = fit_exponent(&v, &j).unwrap();
+            assert_eq!(
+                e.scan_end(),
+                Some(if n < 0.0 { -2.0 } else { 5.0 }),
+                "{e:?}"
+            );
+            assert_eq!(e.with_range().unwrap(), text);
+        }
+        let k = (0.2f64.powf(0.5) - 0.8f64.powf(0.5)) / (-0.5 * v[59]);
+        let j: Vec<f64> = v
+            .iter()
+            .map(|&vi| hermia_flux(1.5, k, 0.0, 0.8, vi))
+            .collect();
+        let e = fit_exponent(&v, &j).unwrap();
+        assert_eq!(e.scan_end(), None);
+        assert!(e.with_range().unwrap().starts_with("1.50 ["), "{e:?}");
     }
 
     /// A flux that does not fall fits every law alike: the range is the whole scan. Too
