@@ -126,9 +126,12 @@ pub fn particle_picture(
 ) -> anyhow::Result<()> {
     register_font();
     let [lx, ly] = length;
+    // The y range reaches a radius past each periodic edge, so that a particle centred
+    // near one is drawn whole, inside the plot and clear of the title.
+    let pad = particles.iter().map(|p| p.2).fold(0.0, f64::max);
     let width = 1200u32;
     let plot_w = width - 90;
-    let plot_h = ((f64::from(plot_w) * ly / lx).round() as u32).max(100);
+    let plot_h = ((f64::from(plot_w) * (ly + 2.0 * pad) / lx).round() as u32).max(100);
     let root = BitMapBackend::new(path, (width, plot_h + 110)).into_drawing_area();
     root.fill(&WHITE)?;
     let mut chart = ChartBuilder::on(&root)
@@ -136,7 +139,7 @@ pub fn particle_picture(
         .margin(15)
         .x_label_area_size(40)
         .y_label_area_size(60)
-        .build_cartesian_2d(0.0..lx * 1e6, 0.0..ly * 1e6)?;
+        .build_cartesian_2d(0.0..lx * 1e6, -pad * 1e6..(ly + pad) * 1e6)?;
     chart
         .configure_mesh()
         .disable_mesh()
@@ -145,6 +148,13 @@ pub fn particle_picture(
         .label_style(("sans-serif", 14))
         .draw()?;
     let grey = RGBColor(150, 150, 150);
+    // The section's periodic edges, where the padding begins.
+    for y in [0.0, ly * 1e6] {
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(0.0, y), (lx * 1e6, y)],
+            RGBColor(200, 200, 200).stroke_width(1),
+        )))?;
+    }
     let mut edges = vec![0.0];
     for &(a, b) in pore_bands {
         edges.push(a.max(0.0));
