@@ -614,31 +614,23 @@ mod tests {
     #[test]
     fn an_exponent_past_the_scan_is_a_bound() {
         let v: Vec<f64> = (0..60).map(|i| i as f64 * 2e-8).collect();
-        for (n, text) in [
-            (-3.0, "≤ -2.00 (the scan's end)"),
-            (6.0, "≥ 5.00 (the scan's end)"),
-        ] {
-            // Hermia's law through J = 0.8 m/s at V = 0, with k chosen so that J falls
-            // to about a quarter over the span.
+        // Hermia's law of exponent n through J = 0.8 m/s at V = 0, with k chosen so that
+        // J falls to 0.2 m/s over the span.
+        let law = |n: f64| -> Vec<f64> {
             let k = (0.2f64.powf(n - 1.0) - 0.8f64.powf(n - 1.0)) / ((1.0 - n) * v[59]);
-            let j: Vec<f64> = v
-                .iter()
+            v.iter()
                 .map(|&vi| hermia_flux(n, k, 0.0, 0.8, vi))
-                .collect();
-            let e = fit_exponent(&v, &j).unwrap();
-            assert_eq!(
-                e.scan_end(),
-                Some(if n < 0.0 { -2.0 } else { 5.0 }),
-                "{e:?}"
-            );
+                .collect()
+        };
+        for (n, end, text) in [
+            (-3.0, -2.0, "≤ -2.00 (the scan's end)"),
+            (6.0, 5.0, "≥ 5.00 (the scan's end)"),
+        ] {
+            let e = fit_exponent(&v, &law(n)).unwrap();
+            assert_eq!(e.scan_end(), Some(end), "{e:?}");
             assert_eq!(e.with_range().unwrap(), text);
         }
-        let k = (0.2f64.powf(0.5) - 0.8f64.powf(0.5)) / (-0.5 * v[59]);
-        let j: Vec<f64> = v
-            .iter()
-            .map(|&vi| hermia_flux(1.5, k, 0.0, 0.8, vi))
-            .collect();
-        let e = fit_exponent(&v, &j).unwrap();
+        let e = fit_exponent(&v, &law(1.5)).unwrap();
         assert_eq!(e.scan_end(), None);
         assert!(e.with_range().unwrap().starts_with("1.50 ["), "{e:?}");
     }
