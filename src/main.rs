@@ -398,6 +398,10 @@ fn execute(command: Command) -> anyhow::Result<ExitCode> {
     }
 }
 
+/// An inflow through the solid feed face above this fraction of J0 is worth a line: the
+/// default scheme's is below 1e-3 (docs/numerics.md).
+const FACE_INFLOW_NOTICE: f64 = 0.01;
+
 /// The closing lines of a run: J0, the stages' modes, the counts, where the outputs are.
 fn print_summary(summary: &foulsim::simulation::Summary, dir: &std::path::Path) {
     println!(
@@ -408,6 +412,14 @@ fn print_summary(summary: &foulsim::simulation::Summary, dir: &std::path::Path) 
         summary.j_reference_dagan,
         summary.membrane_resistance
     );
+    if let Some(f) = summary
+        .face_inflow
+        .filter(|f| f.abs() >= FACE_INFLOW_NOTICE)
+    {
+        println!(
+            "note: the clean flow enters the membrane's solid feed face at {f:.3} J0 away from the pores: the face draws fluid, and particles onto it, like a permeable surface (the paper's pressure scheme does this; docs/numerics.md)"
+        );
+    }
     println!(
         "{} steps in {:.1} s ({:.1} ms/step); outputs in {}",
         summary.steps,

@@ -100,6 +100,13 @@ impl Model {
         )
     }
 
+    /// Mean u_x through the solid feed face away from the pores, over J (0 for an
+    /// impermeable wall; `FluxProbe::face_inflow`); NaN where there is no such face.
+    pub fn face_inflow(&self) -> f64 {
+        self.probe
+            .face_inflow(&self.fluid.grid, &self.fluid.velocity.u)
+    }
+
     /// Open fraction of the membrane's mid-plane as built on the grid.
     pub fn porosity(&self) -> f64 {
         self.probe.porosity(&self.fluid.grid, &self.forcing.phi[0])

@@ -191,6 +191,9 @@ pub struct Summary {
     pub effective_area: Option<EffectiveArea>,
     /// Fraction of the final mid-plane flow carried inside the solid (φ > 1/2).
     pub solid_leakage: f64,
+    /// The clean flow's mean u_x through the solid feed face, more than two cells from a
+    /// pore wall, over J0, when J0 was found (0 for an impermeable wall; null unmeasured).
+    pub face_inflow: Option<f64>,
     /// Largest max|∇·v| h / max|v| after any step.
     pub max_relative_divergence: f64,
     pub threads: usize,
@@ -228,6 +231,7 @@ impl Summary {
             summary.j0_time = j0.time;
             summary.steady = j0.steady;
             summary.j0_source = j0.source.clone();
+            summary.face_inflow = j0.face_inflow;
             summary.membrane_resistance =
                 setup.scales.transmembrane_pressure / (scenario.fluid.viscosity * j0.j0);
         }

@@ -132,6 +132,37 @@ fn run_with_particles_writes_their_outputs() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The clean pre-run measures the flow into the solid feed face: next to nothing with the
+/// default pressure scheme, a quarter of J0 with the paper's, whose corrector carries the
+/// pore pressure through the solid (docs/numerics.md; 0.0018 and 0.240 at d/4, dm = 3d),
+/// and only the second is printed as a note.
+#[test]
+fn the_papers_pressure_scheme_makes_the_feed_face_draw_fluid() {
+    let inflow = |scheme: &str| -> (f64, bool) {
+        let dir = common::fresh_dir(&format!("face-{scheme}"));
+        let set = format!("numerics.pressure_scheme={scheme}");
+        let mut args = common::TWO_PARTICLE_RUN.to_vec();
+        args.extend(["--set", &set]);
+        let out = common::foulsim_ok(&args, &dir);
+        let noted =
+            String::from_utf8_lossy(&out.stdout).contains("enters the membrane's solid feed face");
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap())
+                .unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+        (
+            summary["face_inflow"]
+                .as_f64()
+                .expect("face_inflow measured"),
+            noted,
+        )
+    };
+    let (default, noted) = inflow("incremental");
+    assert!(default.abs() < 0.01 && !noted, "default scheme: {default}");
+    let (paper, noted) = inflow("paper");
+    assert!(paper > 0.1 && noted, "paper's scheme: {paper}");
+}
+
 /// With thermal fluctuations the run takes J0 as a window mean once two consecutive
 /// window means agree: the clean dm = 3d membrane at d/4 (0.3 µs) becomes steady, at the noiseless J0 within 1 %,
 /// and its Re_p (of the interval-mean velocity) is within 10 % of the noiseless one.

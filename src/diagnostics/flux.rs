@@ -2,6 +2,12 @@
 //! and each pore's own flux: the flow through its lattice cell over that cell's area
 //! (paper Fig. 2; the lattice cell includes whatever leaks through the solid's interface).
 //! By incompressibility every x-plane carries the same total flow to round-off.
+//!
+//! Also the inflow through the solid feed face: the mean u_x two cells inside the
+//! membrane's feed face, more than two cells from any pore wall, over J. An impermeable
+//! wall gives 0; a scheme whose forcing lets flow through the solid (the paper's pressure
+//! scheme, docs/numerics.md) makes the face draw fluid, and with it particles, like a
+//! permeable surface.
 
 use crate::geometry::MembraneGeometry;
 use crate::grid::{Grid, Location};
@@ -14,6 +20,9 @@ pub struct FluxProbe {
     pores: usize,
     /// Area of the section Ly·Lz, m².
     pub area: f64,
+    /// x-face plane two cells inside the feed face, and its points away from the pores;
+    /// None where the membrane is too thin or the pores leave no such point.
+    face: Option<(usize, Vec<usize>)>,
 }
 
 impl FluxProbe {
@@ -33,7 +42,37 @@ impl FluxProbe {
             pore_of_point,
             pores: membrane.pore_count(),
             area: ly * lz,
+            face: Self::feed_face_points(g, membrane),
         }
+    }
+
+    fn feed_face_points(g: &Grid, membrane: &MembraneGeometry) -> Option<(usize, Vec<usize>)> {
+        let plane = (membrane.x0 / g.h).round() as usize + 2;
+        if plane > g.nx || (plane as f64 + 1.0) * g.h > membrane.x1 {
+            return None;
+        }
+        let mut points = Vec::new();
+        for j in 0..g.ny {
+            for k in 0..g.nz {
+                let p = g.position(Location::FaceX, plane, j, k);
+                if membrane.pore_offset(p[1], p[2]).r >= membrane.radius + 2.0 * g.h {
+                    points.push(j * g.nz + k);
+                }
+            }
+        }
+        (!points.is_empty()).then_some((plane, points))
+    }
+
+    /// Mean u_x through the solid feed face away from the pores, over J at the same
+    /// plane; NaN where there is no such face (module docs).
+    pub fn face_inflow(&self, g: &Grid, u: &[f64]) -> f64 {
+        let Some((plane, points)) = &self.face else {
+            return f64::NAN;
+        };
+        let row = &u[plane * g.plane_len()..(plane + 1) * g.plane_len()];
+        let j = row.iter().sum::<f64>() / row.len() as f64;
+        let face = points.iter().map(|&i| row[i]).sum::<f64>() / points.len() as f64;
+        face / j
     }
 
     /// (total flux, flux of each pore), m/s, from the x-face velocity u.
@@ -69,5 +108,41 @@ impl FluxProbe {
     pub fn porosity(&self, g: &Grid, phi_u: &[f64]) -> f64 {
         let plane = &phi_u[self.plane * g.plane_len()..(self.plane + 1) * g.plane_len()];
         plane.iter().map(|p| 1.0 - p).sum::<f64>() / plane.len() as f64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A plug flow of 1 m/s through the pore and `leak` m/s through the solid: the face
+    /// inflow is the leak over the plane's mean, and an impermeable wall's is 0.
+    #[test]
+    fn face_inflow_is_the_solid_faces_share_of_the_flux() {
+        let (h, n) = (0.1, 20);
+        let g = Grid::new(40, n, n, h);
+        let membrane = MembraneGeometry::new(1.5, 2.5, 0.5, [1, 1], [n as f64 * h; 2]);
+        let probe = FluxProbe::new(&g, &membrane);
+        let field = |leak: f64| -> Vec<f64> {
+            let mut u = g.zeros(Location::FaceX);
+            for i in 0..=g.nx {
+                for j in 0..g.ny {
+                    for k in 0..g.nz {
+                        let p = g.position(Location::FaceX, i, j, k);
+                        let r = membrane.pore_offset(p[1], p[2]).r;
+                        u[g.index(i, j, k)] = if r < membrane.radius { 1.0 } else { leak };
+                    }
+                }
+            }
+            u
+        };
+        assert_eq!(probe.face_inflow(&g, &field(0.0)), 0.0);
+        let u = field(0.25);
+        let row = &u[17 * g.plane_len()..18 * g.plane_len()];
+        let mean = row.iter().sum::<f64>() / row.len() as f64;
+        approx::assert_relative_eq!(probe.face_inflow(&g, &u), 0.25 / mean, max_relative = 1e-12);
+        // A membrane two cells thick has no plane two cells inside its face.
+        let thin = MembraneGeometry::new(1.5, 1.7, 0.5, [1, 1], [n as f64 * h; 2]);
+        assert!(FluxProbe::new(&g, &thin).face_inflow(&g, &u).is_nan());
     }
 }

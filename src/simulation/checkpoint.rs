@@ -19,7 +19,7 @@ use crate::particles::system::ParticleState;
 use super::RunState;
 
 /// Bumped whenever the layout changes: an old checkpoint is refused, not misread.
-pub const FORMAT: u32 = 2;
+pub const FORMAT: u32 = 3;
 pub const FILE: &str = "checkpoint";
 
 #[derive(Debug, Clone, Serialize, Deserialize)]

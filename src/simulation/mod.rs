@@ -70,6 +70,9 @@ pub struct CleanFlux {
     pub time: f64,
     pub steady: bool,
     pub source: String,
+    /// The clean flow's inflow through the solid feed face over J0, at `time`
+    /// (`Model::face_inflow`); None where it was not measured (no such face, no J0).
+    pub face_inflow: Option<f64>,
 }
 
 /// Everything of a run's progress that is not the model: kept in checkpoints.
@@ -149,6 +152,7 @@ fn clean_flux(scenario: &Scenario) -> anyhow::Result<CleanFlux> {
                 time: model.time,
                 steady: true,
                 source: "clean pre-run (same membrane and grid, no particles)".into(),
+                face_inflow: measured(model.face_inflow()),
             });
         }
     }
@@ -158,7 +162,12 @@ fn clean_flux(scenario: &Scenario) -> anyhow::Result<CleanFlux> {
         time: model.time,
         steady: false,
         source: "clean pre-run, not steady after 2 µs".into(),
+        face_inflow: measured(model.face_inflow()),
     })
+}
+
+fn measured(value: f64) -> Option<f64> {
+    value.is_finite().then_some(value)
 }
 
 /// Runs a setup to the end of its stages, writing into `out`. Prints the derived numbers
@@ -546,6 +555,7 @@ fn drive(
                     time: model.time,
                     steady: true,
                     source: "this run's first stage".into(),
+                    face_inflow: measured(model.face_inflow()),
                 });
             }
             if st.existence.wants(model.time, dt) {
@@ -646,6 +656,7 @@ fn drive(
         time: model.time,
         steady: false,
         source: "never steady: the run's last flux".into(),
+        face_inflow: None,
     });
     if !j0.steady {
         eprintln!(
