@@ -193,6 +193,9 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
             c.source,
             c.time * 1e6
         );
+        if let Some(f) = c.face_inflow {
+            println!("face inflow        {f:.4} J0 (the clean flow's u_x through the solid feed face, away from the pores; 0 for an impermeable wall)");
+        }
         Some(c)
     } else {
         None
