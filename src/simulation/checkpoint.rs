@@ -60,6 +60,15 @@ impl Checkpoint {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
             Err(e) => return Err(e).with_context(|| format!("reading {}", path.display())),
         };
+        // The format number leads the file: an older layout is named as such rather than
+        // reported as whatever its first unreadable field happens to be.
+        if let Ok((format, _)) = postcard::take_from_bytes::<u32>(&bytes) {
+            anyhow::ensure!(
+                format == FORMAT,
+                "{} has format {format}, this foulsim reads {FORMAT}",
+                path.display()
+            );
+        }
         let c: Checkpoint = postcard::from_bytes(&bytes).with_context(|| {
             format!(
                 "{} is not a foulsim checkpoint of format {FORMAT}",
@@ -73,5 +82,29 @@ impl Checkpoint {
             c.format
         );
         Ok(Some(c))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A checkpoint of another layout is named by its format number, whatever follows it.
+    #[test]
+    fn an_older_format_is_named_as_such() {
+        let dir = std::env::temp_dir().join(format!("foulsim-ckpt-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut bytes = postcard::to_allocvec(&(FORMAT - 1)).unwrap();
+        bytes.extend([0xff, 0x07, 0x42]);
+        std::fs::write(dir.join(FILE), &bytes).unwrap();
+        let err = format!("{:#}", Checkpoint::read(&dir).unwrap_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert!(
+            err.contains(&format!(
+                "has format {}, this foulsim reads {FORMAT}",
+                FORMAT - 1
+            )),
+            "{err}"
+        );
     }
 }
