@@ -25,42 +25,40 @@ pub struct FluxProbe {
     face: Option<(usize, Vec<usize>)>,
 }
 
+/// x-face plane `plane` of an x-face array.
+fn row<'a>(g: &Grid, a: &'a [f64], plane: usize) -> &'a [f64] {
+    &a[plane * g.plane_len()..(plane + 1) * g.plane_len()]
+}
+
 impl FluxProbe {
     pub fn new(g: &Grid, membrane: &MembraneGeometry) -> Self {
         let xm = 0.5 * (membrane.x0 + membrane.x1);
         let plane = ((xm / g.h).round() as usize).min(g.nx);
+        // A point's pore offset depends on (y, z) alone: one pass over the plane gives
+        // each point's pore and the feed face's points away from the pore walls.
         let mut pore_of_point = Vec::with_capacity(g.plane_len());
+        let mut away_from_pores = Vec::new();
         for j in 0..g.ny {
             for k in 0..g.nz {
                 let p = g.position(Location::FaceX, plane, j, k);
-                pore_of_point.push(membrane.pore_offset(p[1], p[2]).pore);
+                let o = membrane.pore_offset(p[1], p[2]);
+                if o.r >= membrane.radius + 2.0 * g.h {
+                    away_from_pores.push(pore_of_point.len());
+                }
+                pore_of_point.push(o.pore);
             }
         }
+        let face_plane = (membrane.x0 / g.h).round() as usize + 2;
+        let face_fits = face_plane <= g.nx && (face_plane as f64 + 1.0) * g.h <= membrane.x1;
         let [_, ly, lz] = g.lengths();
         FluxProbe {
             plane,
             pore_of_point,
             pores: membrane.pore_count(),
             area: ly * lz,
-            face: Self::feed_face_points(g, membrane),
+            face: (face_fits && !away_from_pores.is_empty())
+                .then_some((face_plane, away_from_pores)),
         }
-    }
-
-    fn feed_face_points(g: &Grid, membrane: &MembraneGeometry) -> Option<(usize, Vec<usize>)> {
-        let plane = (membrane.x0 / g.h).round() as usize + 2;
-        if plane > g.nx || (plane as f64 + 1.0) * g.h > membrane.x1 {
-            return None;
-        }
-        let mut points = Vec::new();
-        for j in 0..g.ny {
-            for k in 0..g.nz {
-                let p = g.position(Location::FaceX, plane, j, k);
-                if membrane.pore_offset(p[1], p[2]).r >= membrane.radius + 2.0 * g.h {
-                    points.push(j * g.nz + k);
-                }
-            }
-        }
-        (!points.is_empty()).then_some((plane, points))
     }
 
     /// Mean u_x through the solid feed face away from the pores, over J at the same
@@ -69,7 +67,7 @@ impl FluxProbe {
         let Some((plane, points)) = &self.face else {
             return f64::NAN;
         };
-        let row = &u[plane * g.plane_len()..(plane + 1) * g.plane_len()];
+        let row = row(g, u, *plane);
         let j = row.iter().sum::<f64>() / row.len() as f64;
         let face = points.iter().map(|&i| row[i]).sum::<f64>() / points.len() as f64;
         face / j
@@ -77,7 +75,7 @@ impl FluxProbe {
 
     /// (total flux, flux of each pore), m/s, from the x-face velocity u.
     pub fn measure(&self, g: &Grid, u: &[f64]) -> (f64, Vec<f64>) {
-        let plane = &u[self.plane * g.plane_len()..(self.plane + 1) * g.plane_len()];
+        let plane = row(g, u, self.plane);
         let mut per_pore = vec![0.0; self.pores];
         for (v, &p) in plane.iter().zip(&self.pore_of_point) {
             per_pore[p] += v;
@@ -92,8 +90,7 @@ impl FluxProbe {
     /// Fraction of the mid-plane's flow carried where φ > 1/2 (inside the solid): the
     /// leakage of the diffuse, once-per-step forced wall.
     pub fn solid_leakage(&self, g: &Grid, u: &[f64], phi_u: &[f64]) -> f64 {
-        let range = self.plane * g.plane_len()..(self.plane + 1) * g.plane_len();
-        let (u, phi) = (&u[range.clone()], &phi_u[range]);
+        let (u, phi) = (row(g, u, self.plane), row(g, phi_u, self.plane));
         let total: f64 = u.iter().sum();
         let solid: f64 = u
             .iter()
@@ -106,7 +103,7 @@ impl FluxProbe {
 
     /// Open fraction of the mid-plane as built: the mean of 1 − φ over it.
     pub fn porosity(&self, g: &Grid, phi_u: &[f64]) -> f64 {
-        let plane = &phi_u[self.plane * g.plane_len()..(self.plane + 1) * g.plane_len()];
+        let plane = row(g, phi_u, self.plane);
         plane.iter().map(|p| 1.0 - p).sum::<f64>() / plane.len() as f64
     }
 }
@@ -138,7 +135,7 @@ mod tests {
         };
         assert_eq!(probe.face_inflow(&g, &field(0.0)), 0.0);
         let u = field(0.25);
-        let row = &u[17 * g.plane_len()..18 * g.plane_len()];
+        let row = row(&g, &u, 17);
         let mean = row.iter().sum::<f64>() / row.len() as f64;
         approx::assert_relative_eq!(probe.face_inflow(&g, &u), 0.25 / mean, max_relative = 1e-12);
         // A membrane two cells thick has no plane two cells inside its face.

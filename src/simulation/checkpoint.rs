@@ -60,8 +60,9 @@ impl Checkpoint {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
             Err(e) => return Err(e).with_context(|| format!("reading {}", path.display())),
         };
-        // The format number leads the file: an older layout is named as such rather than
-        // reported as whatever its first unreadable field happens to be.
+        // The format number leads the file (`Checkpoint::format`): an older layout is named
+        // as such rather than reported as whatever its first unreadable field happens to
+        // be, and a file whose number is this one's decodes as this layout or not at all.
         if let Ok((format, _)) = postcard::take_from_bytes::<u32>(&bytes) {
             anyhow::ensure!(
                 format == FORMAT,
@@ -75,12 +76,6 @@ impl Checkpoint {
                 path.display()
             )
         })?;
-        anyhow::ensure!(
-            c.format == FORMAT,
-            "{} has format {}, this foulsim reads {FORMAT}",
-            path.display(),
-            c.format
-        );
         Ok(Some(c))
     }
 }
