@@ -28,13 +28,15 @@
 //! - [`particles`]: contacts, DLVO, lubrication, neighbour search, Newton–Euler.
 //! - [`coupling`]: particles in the fluid (smoothed profiles, momentum exchange).
 //! - [`bench`]: `foulsim bench`; [`compare`]: `foulsim compare` (flux curves of two groups
-//!   of runs and where they cross).
+//!   of runs and where they cross); [`deposit_resistance`]: `foulsim deposit-resistance`
+//!   (a run's deposit held still on finer grids).
 
 pub mod bench;
 pub mod compare;
 pub mod config;
 pub mod constants;
 pub mod coupling;
+pub mod deposit_resistance;
 pub mod diagnostics;
 pub mod fluid;
 pub mod geometry;

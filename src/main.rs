@@ -80,6 +80,30 @@ enum Command {
         #[arg(long, default_value = "out/compare")]
         out: PathBuf,
     },
+    /// Hold the particles of a run's last checkpoint still, turn the noise off, and
+    /// measure the steady flux through membrane and deposit on grids of each resolution
+    /// given: the deposit's resistance Rd = ΔP/(μJ) − ΔP/(μJ0) on each, and through
+    /// three, its extrapolation to h → 0 (how far the run's resolution is from
+    /// converged). Writes deposit_resistance.json and .csv.
+    DepositResistance {
+        /// The run's output directory.
+        dir: PathBuf,
+        /// Cells per particle diameter, comma-separated, coarsest first, e.g. 6,9,12.
+        #[arg(
+            long,
+            value_name = "N",
+            value_delimiter = ',',
+            default_value = "6,9,12"
+        )]
+        cells_per_diameter: Vec<u32>,
+        /// Override a key of the run's scenario, read as TOML, e.g. --set
+        /// numerics.pressure_scheme="incremental".
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Output directory (default: the run's).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// List the built-in scenarios.
     Scenarios,
     /// Run the physics checks and print measured against reference (exit 1 on a failure).
@@ -265,6 +289,23 @@ fn execute(command: Command) -> anyhow::Result<ExitCode> {
             compare::write(&out, &summary, &grids)?;
             print!("{}", compare::describe(&summary, &grids));
             println!("written to {}", out.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::DepositResistance {
+            dir,
+            cells_per_diameter,
+            sets,
+            out,
+        } => {
+            use foulsim::deposit_resistance;
+            let d = deposit_resistance::measure(&dir, &cells_per_diameter, &sets)?;
+            let out = out.unwrap_or(dir);
+            deposit_resistance::write(&out, &d)?;
+            print!("{}", deposit_resistance::describe(&d));
+            println!(
+                "written to {}",
+                out.join("deposit_resistance.json").display()
+            );
             Ok(ExitCode::SUCCESS)
         }
         Command::Scenarios => {

@@ -128,7 +128,7 @@ fn steps_of(duration: f64, dt: f64) -> u64 {
 /// The clean membrane's J0 for a run with particles: the same membrane and grid without
 /// particles and without thermal fluctuations (their mean flux is the same:
 /// `validate thermal-flux`), stepped until the flux is steady (at most 2 µs).
-fn clean_flux(scenario: &Scenario) -> anyhow::Result<CleanFlux> {
+pub fn clean_flux(scenario: &Scenario) -> anyhow::Result<CleanFlux> {
     let mut s = scenario.clone();
     s.fluid.thermal_fluctuations = false;
     // `Model::new` builds the membrane alone: no particles.

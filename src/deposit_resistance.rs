@@ -1,0 +1,329 @@
+//! `foulsim deposit-resistance DIR`: a run's deposit held still, and the steady flow
+//! through it measured on other grids.
+//!
+//! A run's Rt carries the coupling's resolution error: a dense packing's gaps are a few
+//! cells wide, and at d/6 a simple-cubic array at c = 0.22 drags 26 % too little
+//! (docs/validation.md, `drag`). This puts the particles of the run's last checkpoint, at
+//! the same places, on a grid of each resolution asked for, holds them (velocity and spin
+//! zero), turns the noise off and steps the flow at the filtration pressure until J is
+//! steady. With the clean membrane's J0 on the same grid:
+//!
+//! ```text
+//! Rt = ΔP/(μ J),   Rm = ΔP/(μ J0),   Rd = Rt − Rm
+//! ```
+//!
+//! Rd is the deposit's resistance, 1/m. Three resolutions give its extrapolation with the
+//! observed order (`validation::drag::extrapolate`), as the dense-array check does. The
+//! held deposit is a frozen picture: the particles do not settle or rearrange under the
+//! finer grid's drag.
+
+use std::path::Path;
+
+use anyhow::{bail, Context};
+use serde::Serialize;
+
+use crate::config::parse_scenario;
+use crate::config::setup::Setup;
+use crate::diagnostics::SteadyDetector;
+use crate::model::Model;
+use crate::particles::system::Motion;
+use crate::particles::Particle;
+use crate::simulation::checkpoint::Checkpoint;
+use crate::simulation::clean_flux;
+use crate::validation::drag::extrapolate;
+use crate::vec3::ZERO;
+
+/// Longest the held-deposit flow is stepped towards steadiness, s.
+const MAX_TIME: f64 = 2e-6;
+
+/// One grid's measurement.
+#[derive(Debug, Clone, Serialize)]
+pub struct Resolved {
+    pub cells_per_diameter: u32,
+    pub cells: [usize; 3],
+    /// The clean membrane's steady flux on this grid, m/s.
+    pub j0: f64,
+    /// The steady flux through membrane and held deposit, m/s.
+    pub j: f64,
+    /// ΔP/(μ J0), ΔP/(μ J) and their difference, the deposit's resistance, 1/m.
+    pub membrane_resistance: f64,
+    pub total_resistance: f64,
+    pub deposit_resistance: f64,
+    /// Whether each flow met the steadiness criterion within `MAX_TIME`.
+    pub clean_steady: bool,
+    pub deposit_steady: bool,
+    /// Fraction of the held-deposit flow's mid-plane flux that passes inside the
+    /// membrane's solid (`Model::solid_leakage`; the paper's pressure scheme lets some
+    /// through, more once the deposit closes the pores).
+    pub solid_leakage: f64,
+    /// Simulated time the held-deposit flow took to be steady, s.
+    pub settle_time: f64,
+    pub wall_seconds: f64,
+}
+
+/// An extrapolation to h → 0 through three grids: the value and the observed order.
+#[derive(Debug, Clone, Serialize)]
+pub struct Extrapolated {
+    pub value: f64,
+    pub order: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct DepositResistance {
+    pub run: String,
+    /// The checkpoint's time, s, and its particles.
+    pub time: f64,
+    pub particles: usize,
+    /// The run's own interval-mean flux at the checkpoint (particles free, noise as run).
+    pub run_flux_mean: Option<f64>,
+    /// `--set` overrides applied on top of the run's scenario.
+    pub sets: Vec<String>,
+    pub resolutions: Vec<Resolved>,
+    /// Over the three grids when exactly three were given and they converge monotonically.
+    pub deposit_resistance_extrapolated: Option<Extrapolated>,
+    pub membrane_resistance_extrapolated: Option<Extrapolated>,
+}
+
+/// Measures the deposit of the run in `dir` at each of `resolutions` (cells per
+/// diameter), with `sets` applied to the run's scenario.
+pub fn measure(
+    dir: &Path,
+    resolutions: &[u32],
+    sets: &[String],
+) -> anyhow::Result<DepositResistance> {
+    let increasing = resolutions.windows(2).all(|w| w[0] < w[1]);
+    if resolutions.is_empty() || resolutions.contains(&0) || !increasing {
+        bail!(
+            "--cells-per-diameter {}: expected one or more resolutions (cells per particle diameter, each ≥ 1), coarsest first, none repeated",
+            resolutions.iter().map(u32::to_string).collect::<Vec<_>>().join(",")
+        );
+    }
+    let Some(c) = Checkpoint::read(dir)? else {
+        bail!(
+            "{} holds no checkpoint: the deposit is read from a run's checkpoint (written every output.checkpoint_every and at the run's end)",
+            dir.display()
+        );
+    };
+    let particles: Vec<Particle> = c
+        .particles
+        .as_ref()
+        .map_or_else(Vec::new, |p| p.particles.clone());
+    if particles.is_empty() {
+        bail!(
+            "{}: its checkpoint at t = {:.4} µs holds no particles, so there is no deposit to measure",
+            dir.display(),
+            c.time * 1e6
+        );
+    }
+    let held: Vec<Particle> = particles.into_iter().map(held).collect();
+    // Every scenario is built, and so checked, before any work starts.
+    let scenarios = resolutions
+        .iter()
+        .map(|&cpd| {
+            let mut all = sets.to_vec();
+            all.push(format!("numerics.cells_per_diameter={cpd}"));
+            all.push("fluid.thermal_fluctuations=false".into());
+            parse_scenario(&c.scenario, &all).map(|s| (cpd, s))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut rows = Vec::new();
+    for (cpd, s) in scenarios {
+        let start = std::time::Instant::now();
+        let clean = clean_flux(&s)?;
+        let setup = Setup::new(s);
+        let tmp = setup.scales.transmembrane_pressure;
+        let mu = setup.scenario.fluid.viscosity;
+        let g = &setup.grid;
+        let cells = [g.nx, g.ny, g.nz];
+        eprintln!(
+            "d/{cpd} ({} × {} × {} cells): the held deposit's flow …",
+            cells[0], cells[1], cells[2]
+        );
+        let mut model = Model::with_particles(setup, held.clone());
+        let (j, deposit_steady) = steady_flux(&mut model)?;
+        let (rm, rt) = (tmp / (mu * clean.j0), tmp / (mu * j));
+        rows.push(Resolved {
+            cells_per_diameter: cpd,
+            cells,
+            j0: clean.j0,
+            j,
+            membrane_resistance: rm,
+            total_resistance: rt,
+            deposit_resistance: rt - rm,
+            clean_steady: clean.steady,
+            deposit_steady,
+            solid_leakage: model.solid_leakage(),
+            settle_time: model.time,
+            wall_seconds: start.elapsed().as_secs_f64(),
+        });
+    }
+    let through = |value: fn(&Resolved) -> f64| -> Option<Extrapolated> {
+        if rows.len() != 3 || !rows.iter().all(|r| r.clean_steady && r.deposit_steady) {
+            return None;
+        }
+        let h = [0, 1, 2].map(|i| 1.0 / f64::from(rows[i].cells_per_diameter));
+        extrapolate(h, [0, 1, 2].map(|i| value(&rows[i])))
+            .map(|(value, order)| Extrapolated { value, order })
+    };
+    Ok(DepositResistance {
+        run: dir.display().to_string(),
+        time: c.time,
+        particles: held.len(),
+        run_flux_mean: run_flux_mean(dir, c.time),
+        sets: sets.to_vec(),
+        deposit_resistance_extrapolated: through(|r| r.deposit_resistance),
+        membrane_resistance_extrapolated: through(|r| r.membrane_resistance),
+        resolutions: rows,
+    })
+}
+
+/// The particle at rest where it is.
+fn held(mut p: Particle) -> Particle {
+    p.motion = Motion::Held;
+    p.velocity = ZERO;
+    p.angular_velocity = ZERO;
+    p
+}
+
+/// Steps the model at the filtration pressure until J is steady (or `MAX_TIME`).
+fn steady_flux(model: &mut Model) -> anyhow::Result<(f64, bool)> {
+    let mut steady = SteadyDetector::default();
+    let dt = model.setup.scenario.numerics.dt;
+    let steps = (MAX_TIME / dt).ceil() as u64;
+    for _ in 0..steps {
+        model.step(1.0);
+        let (j, _) = model.flux();
+        if !j.is_finite() {
+            bail!(
+                "the held deposit's flow went unstable at t = {:.4e} s",
+                model.time
+            );
+        }
+        if steady.push(model.time, j) {
+            return Ok((steady.value(j), true));
+        }
+    }
+    Ok((model.flux().0, false))
+}
+
+/// The run's `flux_mean` in the `timeseries.csv` row at time `t` (within half a step's
+/// rounding), if there is one.
+fn run_flux_mean(dir: &Path, t: f64) -> Option<f64> {
+    let mut reader = csv::Reader::from_path(dir.join("timeseries.csv")).ok()?;
+    let head = reader.headers().ok()?.clone();
+    let (it, ij) = (
+        head.iter().position(|h| h == "t")?,
+        head.iter().position(|h| h == "flux_mean")?,
+    );
+    reader
+        .records()
+        .filter_map(Result::ok)
+        .filter_map(|r| Some((r.get(it)?.parse::<f64>().ok()?, r.get(ij)?.parse().ok()?)))
+        .find(|(tr, _)| (tr - t).abs() <= 1e-3 * t.abs().max(1e-12))
+        .map(|(_, j)| j)
+}
+
+/// The table `foulsim deposit-resistance` prints.
+pub fn describe(d: &DepositResistance) -> String {
+    let mut s = format!(
+        "{}: {} particles held as at t = {:.4} µs{}\n",
+        d.run,
+        d.particles,
+        d.time * 1e6,
+        d.run_flux_mean.map_or(String::new(), |j| format!(
+            " (the run's J there: {j:.4} m/s)"
+        ))
+    );
+    if !d.sets.is_empty() {
+        s += &format!("with {}\n", d.sets.join(", "));
+    }
+    s += "  grid         J0 (m/s)   J (m/s)   Rm (1/m)    Rt (1/m)    Rd = Rt − Rm   through the solid   wall\n";
+    for r in &d.resolutions {
+        let flag = |steady: bool| if steady { "" } else { " (not steady)" };
+        s += &format!(
+            "  d/{:<3} {:>11.5}{} {:>9.5}{} {:>11.4e} {:>11.4e} {:>12.4e}   {:>10.4} J   {:>6.1} s\n",
+            r.cells_per_diameter,
+            r.j0,
+            flag(r.clean_steady),
+            r.j,
+            flag(r.deposit_steady),
+            r.membrane_resistance,
+            r.total_resistance,
+            r.deposit_resistance,
+            r.solid_leakage,
+            r.wall_seconds
+        );
+    }
+    for (name, e) in [
+        ("Rd", &d.deposit_resistance_extrapolated),
+        ("Rm", &d.membrane_resistance_extrapolated),
+    ] {
+        if let Some(e) = e {
+            let coarse = if name == "Rd" {
+                d.resolutions[0].deposit_resistance
+            } else {
+                d.resolutions[0].membrane_resistance
+            };
+            s += &format!(
+                "  {name} extrapolated (h → 0, order {:.2}): {:.4e} 1/m; the coarsest grid's is {:+.1} % of it\n",
+                e.order,
+                e.value,
+                100.0 * (coarse / e.value - 1.0)
+            );
+        } else if d.resolutions.len() == 3 {
+            s += &format!(
+                "  {name}: the three grids do not converge monotonically: no extrapolation\n"
+            );
+        }
+    }
+    s
+}
+
+/// Writes `deposit_resistance.json` and `deposit_resistance.csv` into `out`.
+pub fn write(out: &Path, d: &DepositResistance) -> anyhow::Result<()> {
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    std::fs::write(
+        out.join("deposit_resistance.json"),
+        serde_json::to_string_pretty(d)?,
+    )?;
+    let mut w = csv::Writer::from_path(out.join("deposit_resistance.csv"))?;
+    w.write_record([
+        "cells_per_diameter",
+        "j0",
+        "j",
+        "membrane_resistance",
+        "total_resistance",
+        "deposit_resistance",
+        "solid_leakage",
+        "steady",
+    ])?;
+    for r in &d.resolutions {
+        w.write_record([
+            r.cells_per_diameter.to_string(),
+            format!("{:.9e}", r.j0),
+            format!("{:.9e}", r.j),
+            format!("{:.9e}", r.membrane_resistance),
+            format!("{:.9e}", r.total_resistance),
+            format!("{:.9e}", r.deposit_resistance),
+            format!("{:.6e}", r.solid_leakage),
+            (r.clean_steady && r.deposit_steady).to_string(),
+        ])?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_held_particle_keeps_its_place_and_stops() {
+        let mut p = Particle::new(7, 5e-8, 3970.0, [1e-7, 2e-7, 3e-7], [0.1, 0.0, 0.0]);
+        p.angular_velocity = [0.0, 1e3, 0.0];
+        let h = held(p.clone());
+        assert_eq!(h.motion, Motion::Held);
+        assert_eq!(h.position, p.position);
+        assert_eq!((h.velocity, h.angular_velocity), (ZERO, ZERO));
+    }
+}
