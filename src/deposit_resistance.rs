@@ -3,10 +3,12 @@
 //!
 //! A run's Rt carries the coupling's resolution error: a dense packing's gaps are a few
 //! cells wide, and at d/6 a simple-cubic array at c = 0.22 drags 26 % too little
-//! (docs/validation.md, `drag`). This puts the particles of the run's last checkpoint, at
-//! the same places, on a grid of each resolution asked for, holds them (velocity and spin
-//! zero), turns the noise off and steps the flow at the filtration pressure until J is
-//! steady. With the clean membrane's J0 on the same grid:
+//! (docs/validation.md, `drag`). This puts the deposited particles of the run's last
+//! checkpoint (the feed-side deposit, the pores and the exit deposit, as
+//! `diagnostics::regions` counts them; the suspended ones too on request), at the same
+//! places, on a grid of each resolution asked for, holds them (velocity and spin zero),
+//! turns the noise off and steps the flow at the filtration pressure until J is steady.
+//! With the clean membrane's J0 on the same grid:
 //!
 //! ```text
 //! Rt = ΔP/(μ J),   Rm = ΔP/(μ J0),   Rd = Rt − Rm
@@ -24,6 +26,7 @@ use serde::Serialize;
 
 use crate::config::parse_scenario;
 use crate::config::setup::Setup;
+use crate::diagnostics::regions::{regions, Region};
 use crate::diagnostics::SteadyDetector;
 use crate::model::Model;
 use crate::particles::system::Motion;
@@ -71,9 +74,11 @@ pub struct Extrapolated {
 #[derive(Debug, Clone, Serialize)]
 pub struct DepositResistance {
     pub run: String,
-    /// The checkpoint's time, s, and its particles.
+    /// The checkpoint's time, s, and the particles held.
     pub time: f64,
     pub particles: usize,
+    /// Suspended particles (in the feed, or on the permeate side) left out.
+    pub suspended_left_out: usize,
     /// The run's own interval-mean flux at the checkpoint (particles free, noise as run).
     pub run_flux_mean: Option<f64>,
     /// `--set` overrides applied on top of the run's scenario.
@@ -85,11 +90,13 @@ pub struct DepositResistance {
 }
 
 /// Measures the deposit of the run in `dir` at each of `resolutions` (cells per
-/// diameter), with `sets` applied to the run's scenario.
+/// diameter), with `sets` applied to the run's scenario; with `with_suspended` the
+/// suspended particles are held as well.
 pub fn measure(
     dir: &Path,
     resolutions: &[u32],
     sets: &[String],
+    with_suspended: bool,
 ) -> anyhow::Result<DepositResistance> {
     let increasing = resolutions.windows(2).all(|w| w[0] < w[1]);
     if resolutions.is_empty() || resolutions.contains(&0) || !increasing {
@@ -108,14 +115,6 @@ pub fn measure(
         .particles
         .as_ref()
         .map_or_else(Vec::new, |p| p.particles.clone());
-    if particles.is_empty() {
-        bail!(
-            "{}: its checkpoint at t = {:.4} µs holds no particles, so there is no deposit to measure",
-            dir.display(),
-            c.time * 1e6
-        );
-    }
-    let held: Vec<Particle> = particles.into_iter().map(held).collect();
     // Every scenario is built, and so checked, before any work starts.
     let scenarios = resolutions
         .iter()
@@ -126,6 +125,23 @@ pub fn measure(
             parse_scenario(&c.scenario, &all).map(|s| (cpd, s))
         })
         .collect::<Result<Vec<_>, _>>()?;
+    let membrane = Setup::new(scenarios[0].1.clone()).membrane;
+    let total = particles.len();
+    let where_ = regions(&particles, &membrane);
+    let held: Vec<Particle> = particles
+        .into_iter()
+        .zip(where_)
+        .filter(|(_, r)| with_suspended || !matches!(r, Region::Feed | Region::Permeate))
+        .map(|(p, _)| held(p))
+        .collect();
+    if held.is_empty() {
+        bail!(
+            "{}: its checkpoint at t = {:.4} µs holds no deposited particles ({total} in all{}), so there is no deposit to measure",
+            dir.display(),
+            c.time * 1e6,
+            if with_suspended { "" } else { ", all suspended: --with-suspended holds those" }
+        );
+    }
     let mut rows = Vec::new();
     for (cpd, s) in scenarios {
         let start = std::time::Instant::now();
@@ -169,6 +185,7 @@ pub fn measure(
         run: dir.display().to_string(),
         time: c.time,
         particles: held.len(),
+        suspended_left_out: total - held.len(),
         run_flux_mean: run_flux_mean(dir, c.time),
         sets: sets.to_vec(),
         deposit_resistance_extrapolated: through(|r| r.deposit_resistance),
@@ -226,10 +243,11 @@ fn run_flux_mean(dir: &Path, t: f64) -> Option<f64> {
 /// The table `foulsim deposit-resistance` prints.
 pub fn describe(d: &DepositResistance) -> String {
     let mut s = format!(
-        "{}: {} particles held as at t = {:.4} µs{}\n",
+        "{}: {} particles held as at t = {:.4} µs ({} suspended left out){}\n",
         d.run,
         d.particles,
         d.time * 1e6,
+        d.suspended_left_out,
         d.run_flux_mean.map_or(String::new(), |j| format!(
             " (the run's J there: {j:.4} m/s)"
         ))

@@ -80,7 +80,8 @@ enum Command {
         #[arg(long, default_value = "out/compare")]
         out: PathBuf,
     },
-    /// Hold the particles of a run's last checkpoint still, turn the noise off, and
+    /// Hold the deposited particles of a run's last checkpoint (feed-side deposit, pores,
+    /// exit deposit) still, turn the noise off, and
     /// measure the steady flux through membrane and deposit on grids of each resolution
     /// given: the deposit's resistance Rd = ΔP/(μJ) − ΔP/(μJ0) on each, and through
     /// three, its extrapolation to h → 0 (how far the run's resolution is from
@@ -103,6 +104,9 @@ enum Command {
         /// Output directory (default: the run's).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Hold the suspended particles (in the feed, on the permeate side) as well.
+        #[arg(long)]
+        with_suspended: bool,
     },
     /// List the built-in scenarios.
     Scenarios,
@@ -296,9 +300,10 @@ fn execute(command: Command) -> anyhow::Result<ExitCode> {
             cells_per_diameter,
             sets,
             out,
+            with_suspended,
         } => {
             use foulsim::deposit_resistance;
-            let d = deposit_resistance::measure(&dir, &cells_per_diameter, &sets)?;
+            let d = deposit_resistance::measure(&dir, &cells_per_diameter, &sets, with_suspended)?;
             let out = out.unwrap_or(dir);
             deposit_resistance::write(&out, &d)?;
             print!("{}", deposit_resistance::describe(&d));

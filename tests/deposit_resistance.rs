@@ -70,6 +70,8 @@ fn block_resistance(layers: usize) -> f64 {
             run.to_str().unwrap(),
             "--cells-per-diameter",
             &CPD.to_string(),
+            // Held in the open feed, the block is suspended by the regions' rule.
+            "--with-suspended",
         ],
         &out,
     );
@@ -78,6 +80,15 @@ fn block_resistance(layers: usize) -> f64 {
     )
     .unwrap();
     assert_eq!(json["particles"], 9 * layers);
+    // Without --with-suspended only deposited particles are held: the block in the open
+    // feed is none, and the command says so before any work.
+    let refused = common::foulsim(
+        &["deposit-resistance", run.to_str().unwrap()],
+        &dir.join("refused"),
+    );
+    assert!(!refused.status.success());
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(err.contains("no deposited particles"), "{err}");
     let row = &json["resolutions"][0];
     assert_eq!(row["deposit_steady"], true);
     row["deposit_resistance"].as_f64().unwrap()
