@@ -289,8 +289,17 @@ pub fn describe(d: &DepositResistance) -> String {
                 100.0 * (coarse / e.value - 1.0)
             );
         } else if d.resolutions.len() == 3 {
+            let steady = d
+                .resolutions
+                .iter()
+                .all(|r| r.clean_steady && r.deposit_steady);
             s += &format!(
-                "  {name}: the three grids do not converge monotonically: no extrapolation\n"
+                "  {name}: no extrapolation ({})\n",
+                if steady {
+                    "the three grids do not converge monotonically"
+                } else {
+                    "a flow was not steady within 2 µs"
+                }
             );
         }
     }
