@@ -27,17 +27,14 @@ use serde::Serialize;
 use crate::config::parse_scenario;
 use crate::config::setup::Setup;
 use crate::diagnostics::regions::{regions, Region};
-use crate::diagnostics::SteadyDetector;
 use crate::model::Model;
+use crate::output::timeseries;
 use crate::particles::system::Motion;
 use crate::particles::Particle;
 use crate::simulation::checkpoint::Checkpoint;
-use crate::simulation::clean_flux;
+use crate::simulation::{clean_flux, steady_flux, STEADY_MAX_TIME};
 use crate::validation::drag::extrapolate;
 use crate::vec3::ZERO;
-
-/// Longest the held-deposit flow is stepped towards steadiness, s.
-const MAX_TIME: f64 = 2e-6;
 
 /// One grid's measurement.
 #[derive(Debug, Clone, Serialize)]
@@ -52,7 +49,7 @@ pub struct Resolved {
     pub membrane_resistance: f64,
     pub total_resistance: f64,
     pub deposit_resistance: f64,
-    /// Whether each flow met the steadiness criterion within `MAX_TIME`.
+    /// Whether each flow met the steadiness criterion within `STEADY_MAX_TIME`.
     pub clean_steady: bool,
     pub deposit_steady: bool,
     /// Fraction of the held-deposit flow's mid-plane flux that passes inside the
@@ -62,6 +59,13 @@ pub struct Resolved {
     /// Simulated time the held-deposit flow took to be steady, s.
     pub settle_time: f64,
     pub wall_seconds: f64,
+}
+
+impl Resolved {
+    /// Both flows, clean and with the deposit, steady.
+    pub fn steady(&self) -> bool {
+        self.clean_steady && self.deposit_steady
+    }
 }
 
 /// An extrapolation to h → 0 through three grids: the value and the observed order.
@@ -116,18 +120,18 @@ pub fn measure(
         .as_ref()
         .map_or_else(Vec::new, |p| p.particles.clone());
     // Every scenario is built, and so checked, before any work starts.
-    let scenarios = resolutions
+    let setups = resolutions
         .iter()
         .map(|&cpd| {
             let mut all = sets.to_vec();
             all.push(format!("numerics.cells_per_diameter={cpd}"));
             all.push("fluid.thermal_fluctuations=false".into());
-            parse_scenario(&c.scenario, &all).map(|s| (cpd, s))
+            parse_scenario(&c.scenario, &all).map(|s| (cpd, Setup::new(s)))
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let membrane = Setup::new(scenarios[0].1.clone()).membrane;
+    let membrane = &setups[0].1.membrane;
     let total = particles.len();
-    let where_ = regions(&particles, &membrane);
+    let where_ = regions(&particles, membrane);
     let held: Vec<Particle> = particles
         .into_iter()
         .zip(where_)
@@ -143,10 +147,9 @@ pub fn measure(
         );
     }
     let mut rows = Vec::new();
-    for (cpd, s) in scenarios {
+    for (cpd, setup) in setups {
         let start = std::time::Instant::now();
-        let clean = clean_flux(&s)?;
-        let setup = Setup::new(s);
+        let clean = clean_flux(&setup.scenario)?;
         let tmp = setup.scales.transmembrane_pressure;
         let mu = setup.scenario.fluid.viscosity;
         let g = &setup.grid;
@@ -156,7 +159,7 @@ pub fn measure(
             cells[0], cells[1], cells[2]
         );
         let mut model = Model::with_particles(setup, held.clone());
-        let (j, deposit_steady) = steady_flux(&mut model)?;
+        let (j, deposit_steady) = steady_flux(&mut model, "the held deposit's flow")?;
         let (rm, rt) = (tmp / (mu * clean.j0), tmp / (mu * j));
         rows.push(Resolved {
             cells_per_diameter: cpd,
@@ -174,7 +177,7 @@ pub fn measure(
         });
     }
     let through = |value: fn(&Resolved) -> f64| -> Option<Extrapolated> {
-        if rows.len() != 3 || !rows.iter().all(|r| r.clean_steady && r.deposit_steady) {
+        if rows.len() != 3 || !rows.iter().all(Resolved::steady) {
             return None;
         }
         let h = [0, 1, 2].map(|i| 1.0 / f64::from(rows[i].cells_per_diameter));
@@ -202,42 +205,13 @@ fn held(mut p: Particle) -> Particle {
     p
 }
 
-/// Steps the model at the filtration pressure until J is steady (or `MAX_TIME`).
-fn steady_flux(model: &mut Model) -> anyhow::Result<(f64, bool)> {
-    let mut steady = SteadyDetector::default();
-    let dt = model.setup.scenario.numerics.dt;
-    let steps = (MAX_TIME / dt).ceil() as u64;
-    for _ in 0..steps {
-        model.step(1.0);
-        let (j, _) = model.flux();
-        if !j.is_finite() {
-            bail!(
-                "the held deposit's flow went unstable at t = {:.4e} s",
-                model.time
-            );
-        }
-        if steady.push(model.time, j) {
-            return Ok((steady.value(j), true));
-        }
-    }
-    Ok((model.flux().0, false))
-}
-
-/// The run's `flux_mean` in the `timeseries.csv` row at time `t` (within half a step's
-/// rounding), if there is one.
+/// The run's `flux_mean` in the `timeseries.csv` row at time `t` (within a thousandth of
+/// it), if there is one.
 fn run_flux_mean(dir: &Path, t: f64) -> Option<f64> {
-    let mut reader = csv::Reader::from_path(dir.join("timeseries.csv")).ok()?;
-    let head = reader.headers().ok()?.clone();
-    let (it, ij) = (
-        head.iter().position(|h| h == "t")?,
-        head.iter().position(|h| h == "flux_mean")?,
-    );
-    reader
-        .records()
-        .filter_map(Result::ok)
-        .filter_map(|r| Some((r.get(it)?.parse::<f64>().ok()?, r.get(ij)?.parse().ok()?)))
-        .find(|(tr, _)| (tr - t).abs() <= 1e-3 * t.abs().max(1e-12))
-        .map(|(_, j)| j)
+    let rows = timeseries::read(&dir.join("timeseries.csv")).ok()?;
+    rows.iter()
+        .find(|r| (r.t - t).abs() <= 1e-3 * t.abs().max(1e-12))
+        .map(|r| r.flux_mean)
 }
 
 /// The table `foulsim deposit-resistance` prints.
@@ -272,16 +246,20 @@ pub fn describe(d: &DepositResistance) -> String {
             r.wall_seconds
         );
     }
-    for (name, e) in [
-        ("Rd", &d.deposit_resistance_extrapolated),
-        ("Rm", &d.membrane_resistance_extrapolated),
+    let coarse = d.resolutions.first();
+    for (name, e, coarse) in [
+        (
+            "Rd",
+            &d.deposit_resistance_extrapolated,
+            coarse.map(|r| r.deposit_resistance),
+        ),
+        (
+            "Rm",
+            &d.membrane_resistance_extrapolated,
+            coarse.map(|r| r.membrane_resistance),
+        ),
     ] {
-        if let Some(e) = e {
-            let coarse = if name == "Rd" {
-                d.resolutions[0].deposit_resistance
-            } else {
-                d.resolutions[0].membrane_resistance
-            };
+        if let (Some(e), Some(coarse)) = (e, coarse) {
             s += &format!(
                 "  {name} extrapolated (h → 0, order {:.2}): {:.4e} 1/m; the coarsest grid's is {:+.1} % of it\n",
                 e.order,
@@ -289,18 +267,15 @@ pub fn describe(d: &DepositResistance) -> String {
                 100.0 * (coarse / e.value - 1.0)
             );
         } else if d.resolutions.len() == 3 {
-            let steady = d
-                .resolutions
-                .iter()
-                .all(|r| r.clean_steady && r.deposit_steady);
-            s += &format!(
-                "  {name}: no extrapolation ({})\n",
-                if steady {
-                    "the three grids do not converge monotonically"
-                } else {
-                    "a flow was not steady within 2 µs"
-                }
-            );
+            let why = if d.resolutions.iter().all(Resolved::steady) {
+                "the three grids do not converge monotonically".to_string()
+            } else {
+                format!(
+                    "a flow was not steady within {:.0} µs",
+                    STEADY_MAX_TIME * 1e6
+                )
+            };
+            s += &format!("  {name}: no extrapolation ({why})\n");
         }
     }
     s
@@ -333,7 +308,7 @@ pub fn write(out: &Path, d: &DepositResistance) -> anyhow::Result<()> {
             format!("{:.9e}", r.total_resistance),
             format!("{:.9e}", r.deposit_resistance),
             format!("{:.6e}", r.solid_leakage),
-            (r.clean_steady && r.deposit_steady).to_string(),
+            r.steady().to_string(),
         ])?;
     }
     w.flush()?;

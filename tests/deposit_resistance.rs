@@ -82,12 +82,10 @@ fn block_resistance(layers: usize) -> f64 {
     assert_eq!(json["particles"], 9 * layers);
     // Without --with-suspended only deposited particles are held: the block in the open
     // feed is none, and the command says so before any work.
-    let refused = common::foulsim(
+    let err = common::foulsim_fails(
         &["deposit-resistance", run.to_str().unwrap()],
         &dir.join("refused"),
     );
-    assert!(!refused.status.success());
-    let err = String::from_utf8_lossy(&refused.stderr);
     assert!(err.contains("no deposited particles"), "{err}");
     let row = &json["resolutions"][0];
     assert_eq!(row["deposit_steady"], true);
@@ -139,11 +137,9 @@ fn three_held_layers_resist_as_darcy_and_the_periodic_array_say() {
 fn a_run_without_a_checkpoint_is_refused_by_name() {
     let dir = common::fresh_dir("no-checkpoint");
     std::fs::create_dir_all(&dir).unwrap();
-    let out = common::foulsim(
+    let err = common::foulsim_fails(
         &["deposit-resistance", dir.to_str().unwrap()],
         &dir.join("o"),
     );
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("holds no checkpoint"), "{err}");
 }

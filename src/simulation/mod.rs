@@ -125,6 +125,28 @@ fn steps_of(duration: f64, dt: f64) -> u64 {
     ((duration / dt).round() as u64).max(1)
 }
 
+/// Longest a flow is stepped towards a steady flux (the clean pre-run, a held deposit), s.
+pub const STEADY_MAX_TIME: f64 = 2e-6;
+
+/// Steps `model` at the filtration pressure until J is steady by the default criterion,
+/// for at most [`STEADY_MAX_TIME`]: (J, steady). J is the steady value, or the last one
+/// when it did not settle; `flow` names the flow in the error if J stops being finite.
+pub fn steady_flux(model: &mut Model, flow: &str) -> anyhow::Result<(f64, bool)> {
+    let mut steady = SteadyDetector::default();
+    let max_steps = steps_of(STEADY_MAX_TIME, model.setup.scenario.numerics.dt);
+    for _ in 0..max_steps {
+        model.step(1.0);
+        let (j, _) = model.flux();
+        if !j.is_finite() {
+            bail!("{flow} went unstable at t = {:.4e} s", model.time);
+        }
+        if steady.push(model.time, j) {
+            return Ok((steady.value(j), true));
+        }
+    }
+    Ok((model.flux().0, false))
+}
+
 /// The clean membrane's J0 for a run with particles: the same membrane and grid without
 /// particles and without thermal fluctuations (their mean flux is the same:
 /// `validate thermal-flux`), stepped until the flux is steady (at most 2 µs).
@@ -133,35 +155,18 @@ pub fn clean_flux(scenario: &Scenario) -> anyhow::Result<CleanFlux> {
     s.fluid.thermal_fluctuations = false;
     // `Model::new` builds the membrane alone: no particles.
     let mut model = Model::new(Setup::new(s));
-    let mut steady = SteadyDetector::default();
-    let dt = scenario.numerics.dt;
-    let max_steps = steps_of(2e-6, dt);
     eprintln!("clean membrane: stepping the flow without particles to its steady flux J0 …");
-    for _ in 0..max_steps {
-        model.step(1.0);
-        let (j, _) = model.flux();
-        if !j.is_finite() {
-            bail!(
-                "the clean-membrane flow went unstable at t = {:.4e} s",
-                model.time
-            );
-        }
-        if steady.push(model.time, j) {
-            return Ok(CleanFlux {
-                j0: steady.value(j),
-                time: model.time,
-                steady: true,
-                source: "clean pre-run (same membrane and grid, no particles)".into(),
-                face_inflow: measured(model.face_inflow()),
-            });
-        }
-    }
-    let (j, _) = model.flux();
+    let (j0, steady) = steady_flux(&mut model, "the clean-membrane flow")?;
+    let source = if steady {
+        "clean pre-run (same membrane and grid, no particles)"
+    } else {
+        "clean pre-run, not steady after 2 µs"
+    };
     Ok(CleanFlux {
-        j0: j,
+        j0,
         time: model.time,
-        steady: false,
-        source: "clean pre-run, not steady after 2 µs".into(),
+        steady,
+        source: source.into(),
         face_inflow: measured(model.face_inflow()),
     })
 }

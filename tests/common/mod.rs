@@ -32,6 +32,13 @@ pub fn foulsim_ok(args: &[&str], dir: &Path) -> Output {
     out
 }
 
+/// `foulsim args… --out dir`, which must fail: its stderr.
+pub fn foulsim_fails(args: &[&str], dir: &Path) -> String {
+    let out = foulsim(args, dir);
+    assert!(!out.status.success(), "expected {args:?} to fail");
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
 /// A short clean dm = 3d run at d/4 (64 × 32 × 32) with two particles and two snapshots.
 pub const TWO_PARTICLE_RUN: &[&str] = &[
     "run",
