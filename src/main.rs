@@ -160,6 +160,11 @@ enum Command {
         /// the one arrangement to run (default: seeds 1–3).
         #[arg(long)]
         seed: Option<u64>,
+        /// Override a key of the cases' scenario for a numerics study, e.g. --set
+        /// numerics.interface_width=0.5 (the coupling and thermal cases only; not the
+        /// resolution or the seed, which have their own options).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
     },
     /// DLVO interaction energy profiles V(h)/kT, particle–particle and particle–membrane
     /// (double layer, van der Waals, total), from the minimum separation to 5 Debye
@@ -331,17 +336,23 @@ fn execute(command: Command) -> anyhow::Result<ExitCode> {
             box_diameters,
             steps,
             seed,
+            sets,
         } => {
             let cases: Vec<String> = if cases.is_empty() {
                 validation::CASES.iter().map(|s| s.to_string()).collect()
             } else {
                 cases
             };
+            validation::check_request(&cases, &sets)?;
+            if !sets.is_empty() {
+                eprintln!("validate with: {}", sets.join(" "));
+            }
             let options = validation::Options {
                 resolution,
                 box_diameters,
                 steps,
                 seed,
+                sets,
             };
             let mut rows = Vec::new();
             for case in &cases {

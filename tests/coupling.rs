@@ -138,7 +138,7 @@ fn profile_volume_is_the_smoothed_sphere() {
 /// The `pore-entry` case at d/6 (the default d/9 runs in `foulsim validate`).
 #[test]
 fn released_sphere_enters_the_pore() {
-    let (t, contacts, ratio) = foulsim::validation::pore_entry::release(6).unwrap();
+    let (t, contacts, ratio) = foulsim::validation::pore_entry::release(6, &[]).unwrap();
     assert!(t.is_finite() && t < 0.5e-6, "entry time {t}");
     assert_eq!(contacts, 0);
     assert!(ratio < 1.0, "off-axis ratio {ratio}");
@@ -178,10 +178,23 @@ fn random_initial_suspension() {
 #[test]
 fn array_drag_at_coarse_resolution() {
     use foulsim::references::simple_cubic_drag;
-    let r = foulsim::validation::drag::array_drag(6, 4.0).unwrap();
+    let r = foulsim::validation::drag::array_drag(6, 4.0, &[]).unwrap();
     assert!(r.settled);
     let err = r.k / simple_cubic_drag(r.concentration) - 1.0;
     assert!(err.abs() < 0.10, "K error {err}");
+}
+
+/// The same array with a half-cell interface (`--set numerics.interface_width=0.5`, its
+/// own sub-steps following): docs/numerics.md measures +0.27 % at d/6 against −6.2 % at
+/// ξ = h. 2 %: what the thinner interface claims, the size of d/9's error at ξ = h.
+#[test]
+fn array_drag_with_a_half_cell_interface() {
+    use foulsim::references::simple_cubic_drag;
+    let sets = ["numerics.interface_width=0.5".to_string()];
+    let r = foulsim::validation::drag::array_drag(6, 4.0, &sets).unwrap();
+    assert!(r.settled);
+    let err = r.k / simple_cubic_drag(r.concentration) - 1.0;
+    assert!(err.abs() < 0.02, "K error {err}");
 }
 
 /// Where a sphere's profile does not reach its own image (d/4, L = 4d), a lattice of 2³
@@ -190,8 +203,8 @@ fn array_drag_at_coarse_resolution() {
 #[test]
 fn lattice_of_eight_is_the_same_array_as_one_sphere() {
     use foulsim::validation::drag::lattice_drag;
-    let one = lattice_drag(4, 4.0, 1).unwrap();
-    let eight = lattice_drag(4, 4.0, 2).unwrap();
+    let one = lattice_drag(4, 4.0, 1, &[]).unwrap();
+    let eight = lattice_drag(4, 4.0, 2, &[]).unwrap();
     assert!(one.settled && eight.settled);
     assert!((eight.concentration / one.concentration - 1.0).abs() < 1e-12);
     let diff = eight.k / one.k - 1.0;
@@ -210,7 +223,7 @@ fn dense_array_drag_converges_on_the_series() {
     use foulsim::validation::drag::{
         dense_array_drags, extrapolate_runs, DENSE_BOX, EXTRAPOLATED_TOLERANCE,
     };
-    let runs = dense_array_drags().unwrap();
+    let runs = dense_array_drags(&[]).unwrap();
     assert!(runs.iter().all(|(_, r)| r.settled));
     let reference = simple_cubic_drag(runs[0].1.concentration);
     let errors: Vec<f64> = runs.iter().map(|(_, r)| r.k / reference - 1.0).collect();
@@ -227,7 +240,7 @@ fn dense_array_drag_converges_on_the_series() {
     );
     // Why the lattice: one sphere in the 8³ cell at d/6 meets its own image, keeps only
     // the nearest image's φ in the gaps, and comes out lower still.
-    let one = foulsim::validation::drag::lattice_drag(6, DENSE_BOX, 1).unwrap();
+    let one = foulsim::validation::drag::lattice_drag(6, DENSE_BOX, 1, &[]).unwrap();
     assert!(one.settled);
     assert!(
         one.k < 0.98 * runs[0].1.k,
@@ -248,7 +261,7 @@ fn dense_array_drag_converges_on_the_series() {
 fn random_array_drag_converges_on_the_fit() {
     use foulsim::references::{random_array_drag, RANDOM_ARRAY_FIT_SPREAD};
     use foulsim::validation::random_array::{seeded, RESOLUTIONS};
-    let s = seeded(0.3, 1, &RESOLUTIONS).unwrap();
+    let s = seeded(0.3, 1, &RESOLUTIONS, &[]).unwrap();
     assert!(s.runs.iter().all(|(_, r)| r.settled));
     let reference = random_array_drag(s.runs[0].1.concentration);
     let errors: Vec<f64> = s.runs.iter().map(|(_, r)| r.k / reference - 1.0).collect();
@@ -271,7 +284,7 @@ fn random_array_drag_converges_on_the_fit() {
 #[test]
 fn spun_sphere_torque_at_coarse_resolution() {
     use foulsim::references::periodic_rotation_torque_factor;
-    let (t, c, settled) = foulsim::validation::torque::spun_sphere(6, 4.0).unwrap();
+    let (t, c, settled) = foulsim::validation::torque::spun_sphere(6, 4.0, &[]).unwrap();
     assert!(settled);
     let err = t / periodic_rotation_torque_factor(c) - 1.0;
     assert!(err.abs() < 0.05, "torque error {err}");

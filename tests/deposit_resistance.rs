@@ -100,7 +100,7 @@ fn block_resistance(layers: usize) -> f64 {
 fn three_held_layers_resist_as_darcy_and_the_periodic_array_say() {
     let (r3, r6) = (block_resistance(3), block_resistance(6));
     // The same array in the periodic box: K = F/(6πμaU).
-    let k = lattice_drag(CPD, SPACING, 3).unwrap();
+    let k = lattice_drag(CPD, SPACING, 3, &[]).unwrap();
     assert!(k.settled);
     // Darcy: ΔP over a layer = s · n · F with n = 1/s³ and F = 6πμaK J, so one layer's
     // Rd = ΔP/(μJ) = 6πaK / s².

@@ -306,3 +306,39 @@ fn report_redraws_plots_and_summary_from_the_files() {
     assert_eq!(times(&areas), times(&frames));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `validate` refuses, before any work, what it could not run: an unknown case, `--set` on
+/// a case that builds without a scenario, a key a case sets from its own option, and a key
+/// the scenario does not have; each error names what it refuses.
+#[test]
+fn validate_refuses_bad_cases_and_settings_before_any_work() {
+    let refusals: [(&[&str], &str); 4] = [
+        (
+            &["validate", "drag", "dreg"],
+            "unknown validation case `dreg`",
+        ),
+        (
+            &["validate", "hertz", "--set", "numerics.interface_width=0.5"],
+            "the case `hertz`",
+        ),
+        (
+            &["validate", "drag", "--set", "numerics.cells_per_diameter=6"],
+            "expected --resolution",
+        ),
+        (
+            &["validate", "drag", "--set", "numerics.interface_wdth=0.5"],
+            "interface_wdth",
+        ),
+    ];
+    for (args, says) in refusals {
+        let out = Command::new(env!("CARGO_BIN_EXE_foulsim"))
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(!out.status.success(), "expected {args:?} to fail");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(says), "{args:?}: {err}");
+        // Refused before the first case ran: nothing was printed of any case.
+        assert!(!err.contains(": done"), "{args:?} ran a case: {err}");
+    }
+}

@@ -54,7 +54,7 @@ fn same_seed_same_run_whatever_the_thread_count() {
 /// bars are ~0.3 % on the variance, a few % on the outer shells).
 #[test]
 fn periodic_fluid_obeys_equipartition() {
-    let r = fluid_variance::measure(6, 2.0, 600, true, 3).unwrap();
+    let r = fluid_variance::measure(6, 2.0, 600, true, 3, &[]).unwrap();
     for v in &r.variance {
         assert!(
             (v.mean / r.reference - 1.0).abs() < 0.03 + 2.0 * v.error / r.reference,
@@ -127,7 +127,7 @@ fn bounded_box_has_half_cells_at_the_ends() {
 #[test]
 fn free_sphere_is_brownian() {
     use foulsim::validation::diffusion;
-    let r = diffusion::measure(6, 3.0, 7000, 2).unwrap();
+    let r = diffusion::measure(6, 3.0, 7000, 2, &[]).unwrap();
     let t = r.velocity_variance;
     let t_ref = r.velocity_variance_reference;
     assert!(

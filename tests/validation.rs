@@ -46,7 +46,7 @@ fn plain_scheme_overestimates_the_pipe_flux() {
 /// 10 % bound is the issue's.
 #[test]
 fn clean_membrane_flux_at_d9_within_tolerance_of_dagan() {
-    let m = clean_membrane::membrane_flux("clean-dm3", 9).unwrap();
+    let m = clean_membrane::membrane_flux("clean-dm3", 9, &[]).unwrap();
     assert!(
         m.steady && m.divergence <= 1e-10,
         "steady {}, divergence {:e}",
@@ -68,7 +68,7 @@ fn clean_membrane_flux_at_d9_within_tolerance_of_dagan() {
 #[test]
 #[ignore]
 fn clean_membrane_flux_at_d6_within_tolerance_of_dagan() {
-    let m = clean_membrane::membrane_flux("clean-dm3", 6).unwrap();
+    let m = clean_membrane::membrane_flux("clean-dm3", 6, &[]).unwrap();
     let err = (m.j0 - m.reference) / m.reference;
     assert!(
         err.abs() < clean_membrane::FLUX_TOLERANCE,

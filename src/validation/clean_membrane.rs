@@ -31,8 +31,10 @@ pub struct MembraneFlux {
     pub divergence: f64,
 }
 
-pub fn membrane_flux(scenario: &str, cpd: u32) -> anyhow::Result<MembraneFlux> {
-    let s = load_scenario(scenario, &[format!("numerics.cells_per_diameter={cpd}")])?;
+/// The clean membrane `scenario`'s steady flux at `cpd`, with extra settings `sets`.
+pub fn membrane_flux(scenario: &str, cpd: u32, sets: &[String]) -> anyhow::Result<MembraneFlux> {
+    let own = [format!("numerics.cells_per_diameter={cpd}")];
+    let s = load_scenario(scenario, &super::with_settings(sets, &own))?;
     let setup = Setup::new(s);
     let (reference, isolated) = (setup.scales.flux_array_estimate, setup.scales.flux_estimate);
     let mut model = Model::new(setup);
@@ -52,7 +54,7 @@ pub fn run(options: &Options) -> anyhow::Result<Vec<Row>> {
     let cpd = options.resolution.unwrap_or(9);
     let mut rows = Vec::new();
     for name in ["clean-dm2.5", "clean-dm3", "clean-dm3.6"] {
-        let m = membrane_flux(name, cpd)?;
+        let m = membrane_flux(name, cpd, &options.sets)?;
         rows.push(Row::new(
             "clean-membrane",
             format!(

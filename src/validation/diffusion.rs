@@ -75,12 +75,13 @@ pub fn measure(
     box_diameters: f64,
     steps: u64,
     seed: u64,
+    sets: &[String],
 ) -> anyhow::Result<DiffusionRun> {
-    let sets = [
+    let own = [
         "fluid.thermal_fluctuations=true".to_string(),
         format!("seed={seed}"),
     ];
-    let mut b = PeriodicBox::with_sets(cpd, box_diameters, &sets)?;
+    let mut b = PeriodicBox::with_sets(cpd, box_diameters, &super::with_settings(sets, &own))?;
     b.sphere_mut().motion = Motion::Free;
     let s = b.scenario.clone();
     let (a, dt) = (b.sphere().radius, s.numerics.dt);
@@ -152,7 +153,7 @@ pub fn run(options: &Options) -> anyhow::Result<Vec<Row>> {
     let cpd = options.resolution.unwrap_or(DEFAULT_RESOLUTION);
     let side = options.box_diameters.unwrap_or(DEFAULT_BOX);
     let steps = options.steps.unwrap_or(DEFAULT_STEPS);
-    let r = measure(cpd, side, steps, options.seed.unwrap_or(1))?;
+    let r = measure(cpd, side, steps, options.seed.unwrap_or(1), &options.sets)?;
     let at = format!("L = {side}d, d/{cpd}, {} steps", r.steps);
     eprintln!(
         "{CASE} ({at}): D0 = {:.4e} m²/s; kT/(M + m_f/2) = {:.4e} m²/s²; lags {} and {} steps",

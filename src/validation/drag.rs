@@ -107,9 +107,8 @@ impl PeriodicBox {
             !fractions.is_empty(),
             "a periodic box needs at least one sphere"
         );
-        let mut all = vec![format!("numerics.cells_per_diameter={cpd}")];
-        all.extend_from_slice(sets);
-        let s = load_scenario("clean-dm3", &all)?;
+        let own = [format!("numerics.cells_per_diameter={cpd}")];
+        let s = load_scenario("clean-dm3", &super::with_settings(sets, &own))?;
         let setup = Setup::new(s.clone());
         let d = s.particles.diameter;
         let exact = side_diameters * f64::from(cpd);
@@ -217,15 +216,17 @@ pub struct ArrayDrag {
 /// Runs the array at `cpd` cells per diameter, box side `box_diameters` diameters: one
 /// sphere in the unit cell, or the fewest per side whose box keeps each sphere's profile
 /// off its own image ([`lattice_per_side`]).
-pub fn array_drag(cpd: u32, box_diameters: f64) -> anyhow::Result<ArrayDrag> {
-    lattice_drag(cpd, box_diameters, lattice_per_side(cpd, box_diameters)?)
+pub fn array_drag(cpd: u32, box_diameters: f64, sets: &[String]) -> anyhow::Result<ArrayDrag> {
+    let per_side = lattice_per_side(cpd, box_diameters, sets)?;
+    lattice_drag(cpd, box_diameters, per_side, sets)
 }
 
 /// The fewest spheres per side (1 … 4) of a box in which no sphere's profile meets its own
 /// periodic image ([`meets_own_image`], the profile's own test): where it would, the
 /// profile keeps only the nearest image's φ.
-pub fn lattice_per_side(cpd: u32, box_diameters: f64) -> anyhow::Result<usize> {
-    let s = load_scenario("clean-dm3", &[format!("numerics.cells_per_diameter={cpd}")])?;
+pub fn lattice_per_side(cpd: u32, box_diameters: f64, sets: &[String]) -> anyhow::Result<usize> {
+    let own = [format!("numerics.cells_per_diameter={cpd}")];
+    let s = load_scenario("clean-dm3", &super::with_settings(sets, &own))?;
     let setup = Setup::new(s.clone());
     let h = setup.scales.h;
     let reach = profile_reach(0.5 * s.particles.diameter, setup.interface_width());
@@ -238,8 +239,13 @@ pub fn lattice_per_side(cpd: u32, box_diameters: f64) -> anyhow::Result<usize> {
 
 /// As [`array_drag`] with `per_side`³ spheres (spacing `box_diameters`): K from their
 /// mean force.
-pub fn lattice_drag(cpd: u32, box_diameters: f64, per_side: usize) -> anyhow::Result<ArrayDrag> {
-    let mut b = PeriodicBox::lattice(cpd, box_diameters, per_side, &[])?;
+pub fn lattice_drag(
+    cpd: u32,
+    box_diameters: f64,
+    per_side: usize,
+    sets: &[String],
+) -> anyhow::Result<ArrayDrag> {
+    let mut b = PeriodicBox::lattice(cpd, box_diameters, per_side, sets)?;
     Ok(held_drag(&mut b))
 }
 
@@ -342,10 +348,10 @@ pub fn extrapolate_runs(runs: &[(u32, ArrayDrag)]) -> Option<(f64, f64)> {
 }
 
 /// The dense array at each of [`DENSE_RESOLUTIONS`].
-pub fn dense_array_drags() -> anyhow::Result<Vec<(u32, ArrayDrag)>> {
+pub fn dense_array_drags(sets: &[String]) -> anyhow::Result<Vec<(u32, ArrayDrag)>> {
     DENSE_RESOLUTIONS
         .iter()
-        .map(|&cpd| Ok((cpd, array_drag(cpd, DENSE_BOX)?)))
+        .map(|&cpd| Ok((cpd, array_drag(cpd, DENSE_BOX, sets)?)))
         .collect()
 }
 
@@ -366,7 +372,7 @@ pub fn run(options: &Options) -> anyhow::Result<Vec<Row>> {
     let boxes = box_sides(options);
     let mut rows = Vec::new();
     for &l in &boxes {
-        let r = array_drag(cpd, l)?;
+        let r = array_drag(cpd, l, &options.sets)?;
         rows.push(Row::new(
             "drag",
             format!(
@@ -382,8 +388,8 @@ pub fn run(options: &Options) -> anyhow::Result<Vec<Row>> {
     }
     if options.box_diameters.is_none() {
         // Convergence at L = 4d: the error at d/12 against the one at d/6.
-        let coarse = array_drag(6, 4.0)?;
-        let fine = array_drag(12, 4.0)?;
+        let coarse = array_drag(6, 4.0, &options.sets)?;
+        let fine = array_drag(12, 4.0, &options.sets)?;
         let reference = simple_cubic_drag(coarse.concentration);
         let (e6, e12) = (coarse.k / reference - 1.0, fine.k / reference - 1.0);
         rows.push(Row::new(
@@ -398,7 +404,7 @@ pub fn run(options: &Options) -> anyhow::Result<Vec<Row>> {
             1.0 - 1e-9,
             "converges with resolution: below 1",
         ));
-        rows.extend(dense_rows(&dense_array_drags()?));
+        rows.extend(dense_rows(&dense_array_drags(&options.sets)?));
     }
     Ok(rows)
 }

@@ -15,7 +15,7 @@
 
 use rustfft::{num_complex::Complex, FftPlanner};
 
-use crate::config::{setup::Setup, Scenario};
+use crate::config::{parse_scenario, setup::Setup, Scenario};
 use crate::constants::BOLTZMANN;
 use crate::diagnostics::statistics::{block_average, mean_and_error, Estimate};
 use crate::fluid::{FluidSolver, RigidForcing};
@@ -110,8 +110,13 @@ pub fn measure(
     steps: u64,
     advection: bool,
     seed: u64,
+    sets: &[String],
 ) -> anyhow::Result<VarianceRun> {
-    let mut s = Scenario::default();
+    let mut s = if sets.is_empty() {
+        Scenario::default()
+    } else {
+        parse_scenario(&Scenario::default().to_toml(), sets)?
+    };
     s.numerics.cells_per_diameter = cpd;
     s.fluid.thermal_fluctuations = true;
     s.seed = seed;
@@ -209,7 +214,7 @@ pub fn run(options: &Options) -> anyhow::Result<Vec<Row>> {
     let seed = options.seed.unwrap_or(1);
     let mut rows = Vec::new();
     for advection in [true, false] {
-        let r = measure(cpd, side, steps, advection, seed)?;
+        let r = measure(cpd, side, steps, advection, seed, &options.sets)?;
         let model = if advection {
             "Navier–Stokes"
         } else {

@@ -105,6 +105,69 @@ pub struct Options {
     pub steps: Option<u64>,
     /// Seed of the statistical cases' random stress; None = 1.
     pub seed: Option<u64>,
+    /// Scenario settings (`key=value`, as `run --set`) applied to the scenario of every
+    /// case in [`TAKES_SETTINGS`] before the case's own (its resolution, box, seed, noise),
+    /// for numerics studies such as `numerics.interface_width=0.5`. Checked by
+    /// [`check_request`].
+    pub sets: Vec<String>,
+}
+
+/// The cases that build their fluid from a scenario, and so take `--set`. The others
+/// (the direct solvers, the endless pore, the particle-only cases) build what they test
+/// themselves.
+pub const TAKES_SETTINGS: &[&str] = &[
+    "clean-membrane",
+    "drag",
+    "random-array",
+    "torque",
+    "wall-approach",
+    "pair-approach",
+    "pore-entry",
+    "fluid-variance",
+    "diffusion",
+    "thermal-flux",
+];
+
+/// Keys that each case sets itself, from its own options.
+const OWN_KEYS: [(&str, &str); 2] = [
+    ("numerics.cells_per_diameter", "--resolution"),
+    ("seed", "--seed"),
+];
+
+/// Refuses, before any work, a request that could not run to the end: an unknown case,
+/// or settings that no case could honour (a case of `cases` that does not take settings,
+/// a key a case sets from its own option, or a key or value the scenario does not accept:
+/// the scenario's own error, which names both).
+pub fn check_request(cases: &[String], sets: &[String]) -> anyhow::Result<()> {
+    if let Some(other) = cases.iter().find(|c| !CASES.contains(&c.as_str())) {
+        anyhow::bail!(
+            "unknown validation case `{other}`; cases: {}",
+            CASES.join(", ")
+        );
+    }
+    if sets.is_empty() {
+        return Ok(());
+    }
+    if let Some(case) = cases.iter().find(|c| !TAKES_SETTINGS.contains(&c.as_str())) {
+        anyhow::bail!(
+            "--set: the case `{case}` builds what it tests without a scenario and takes no \
+             settings; expected only cases of: {}",
+            TAKES_SETTINGS.join(", ")
+        );
+    }
+    for set in sets {
+        let key = set.split('=').next().unwrap_or("").trim();
+        if let Some((_, option)) = OWN_KEYS.iter().find(|(k, _)| *k == key) {
+            anyhow::bail!("--set {set}: `{key}` is set by each case; expected {option} instead");
+        }
+    }
+    crate::config::load_scenario("clean-dm3", sets)?;
+    Ok(())
+}
+
+/// The case's scenario settings: the user's, then the case's `own` (which win).
+pub fn with_settings(options_sets: &[String], own: &[String]) -> Vec<String> {
+    options_sets.iter().chain(own).cloned().collect()
 }
 
 /// Case names in the order `foulsim validate` runs them.

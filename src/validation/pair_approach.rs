@@ -17,8 +17,8 @@ pub const PAIR_GAPS: [f64; 6] = [1.0, 0.5, 0.3, 0.2, 0.1, 0.05];
 
 pub fn run(options: &Options) -> anyhow::Result<Vec<Row>> {
     let cpd = options.resolution.unwrap_or(9);
-    let grid = approach_target(Target::Pair, cpd, false, &PAIR_GAPS, &[])?;
-    let lub = approach_target(Target::Pair, cpd, true, &PAIR_GAPS, &[])?;
+    let grid = approach_target(Target::Pair, cpd, false, &PAIR_GAPS, &options.sets)?;
+    let lub = approach_target(Target::Pair, cpd, true, &PAIR_GAPS, &options.sets)?;
     // The wall's tolerance (10 % at δ ≥ 0.1a); the free surface at half the gap.
     Ok(approach_rows(
         "pair-approach",

@@ -15,14 +15,12 @@ const TIME_LIMIT: f64 = 0.5e-6;
 
 /// (time of entry or NaN, largest contact count seen, off-axis distance at entry over
 /// that at release).
-pub fn release(cpd: u32) -> anyhow::Result<(f64, usize, f64)> {
-    let s = load_scenario(
-        "clean-dm3",
-        &[
-            format!("numerics.cells_per_diameter={cpd}"),
-            "particles.initial=[{position=[3e-7, 2.3e-7, 2.1e-7]}]".into(),
-        ],
-    )?;
+pub fn release(cpd: u32, sets: &[String]) -> anyhow::Result<(f64, usize, f64)> {
+    let own = [
+        format!("numerics.cells_per_diameter={cpd}"),
+        "particles.initial=[{position=[3e-7, 2.3e-7, 2.1e-7]}]".into(),
+    ];
+    let s = load_scenario("clean-dm3", &super::with_settings(sets, &own))?;
     let particles = initial_particles(&s)?;
     let mut model = Model::with_particles(Setup::new(s), particles);
     let membrane = model.membrane.clone();
@@ -45,7 +43,7 @@ pub fn release(cpd: u32) -> anyhow::Result<(f64, usize, f64)> {
 
 pub fn run(options: &Options) -> anyhow::Result<Vec<Row>> {
     let cpd = options.resolution.unwrap_or(9);
-    let (t, contacts, ratio) = release(cpd)?;
+    let (t, contacts, ratio) = release(cpd, &options.sets)?;
     Ok(vec![
         Row::new(
             "pore-entry",

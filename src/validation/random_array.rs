@@ -135,8 +135,13 @@ pub fn hard_spheres(count: usize, side: f64, seed: u64) -> anyhow::Result<Vec<V3
 }
 
 /// K of one arrangement (fractions of the cube) at `cpd` cells per diameter.
-pub fn arrangement_drag(cpd: u32, side: f64, fractions: &[V3]) -> anyhow::Result<ArrayDrag> {
-    let mut b = PeriodicBox::spheres(cpd, side, fractions, &[])?;
+pub fn arrangement_drag(
+    cpd: u32,
+    side: f64,
+    fractions: &[V3],
+    sets: &[String],
+) -> anyhow::Result<ArrayDrag> {
+    let mut b = PeriodicBox::spheres(cpd, side, fractions, sets)?;
     Ok(held_drag(&mut b))
 }
 
@@ -148,12 +153,13 @@ pub struct Seeded {
     pub extrapolated: Option<(f64, f64)>,
 }
 
-/// The arrangement of `seed` at solid fraction `phi` run at `resolutions`.
-pub fn seeded(phi: f64, seed: u64, resolutions: &[u32]) -> anyhow::Result<Seeded> {
+/// The arrangement of `seed` at solid fraction `phi` run at `resolutions`, with extra
+/// scenario settings `sets`.
+pub fn seeded(phi: f64, seed: u64, resolutions: &[u32], sets: &[String]) -> anyhow::Result<Seeded> {
     let fractions = hard_spheres(count_for(phi, SIDE), SIDE, seed)?;
     let runs = resolutions
         .iter()
-        .map(|&cpd| Ok((cpd, arrangement_drag(cpd, SIDE, &fractions)?)))
+        .map(|&cpd| Ok((cpd, arrangement_drag(cpd, SIDE, &fractions, sets)?)))
         .collect::<anyhow::Result<Vec<_>>>()?;
     let extrapolated = super::drag::extrapolate_runs(&runs);
     Ok(Seeded {
@@ -174,12 +180,12 @@ pub fn run(options: &Options) -> anyhow::Result<Vec<Row>> {
     for &phi in &FRACTIONS {
         let all = seeds
             .clone()
-            .map(|seed| seeded(phi, seed, &RESOLUTIONS))
+            .map(|seed| seeded(phi, seed, &RESOLUTIONS, &options.sets))
             .collect::<anyhow::Result<Vec<_>>>()?;
         rows.extend(rows_of(&all));
     }
     for &phi in &DEPOSIT_FRACTIONS {
-        let one = seeded(phi, options.seed.unwrap_or(1), &RESOLUTIONS)?;
+        let one = seeded(phi, options.seed.unwrap_or(1), &RESOLUTIONS, &options.sets)?;
         rows.extend(reported_rows(&one));
     }
     Ok(rows)

@@ -29,15 +29,14 @@ pub fn clean_flux(
     steps: u64,
     thermal: bool,
     seed: u64,
+    sets: &[String],
 ) -> anyhow::Result<(Estimate, f64)> {
-    let s = load_scenario(
-        "clean-dm3",
-        &[
-            format!("numerics.cells_per_diameter={cpd}"),
-            format!("fluid.thermal_fluctuations={thermal}"),
-            format!("seed={seed}"),
-        ],
-    )?;
+    let own = [
+        format!("numerics.cells_per_diameter={cpd}"),
+        format!("fluid.thermal_fluctuations={thermal}"),
+        format!("seed={seed}"),
+    ];
+    let s = load_scenario("clean-dm3", &super::with_settings(sets, &own))?;
     let d = s.particles.diameter;
     let nu = s.fluid.viscosity / s.fluid.density;
     let mut model = Model::new(Setup::new(s));
@@ -67,8 +66,8 @@ pub fn run(options: &Options) -> anyhow::Result<Vec<Row>> {
         10 * BLOCKS
     );
     let seed = options.seed.unwrap_or(1);
-    let (off, re_off) = clean_flux(cpd, steps, false, seed)?;
-    let (on, re_on) = clean_flux(cpd, steps, true, seed)?;
+    let (off, re_off) = clean_flux(cpd, steps, false, seed, &options.sets)?;
+    let (on, re_on) = clean_flux(cpd, steps, true, seed, &options.sets)?;
     let at = format!("dm = 3d, d/{cpd}, {steps} steps");
     Ok(vec![
         Row::statistical(

@@ -11,8 +11,12 @@ use crate::particles::system::sphere_volume;
 use crate::references::periodic_rotation_torque_factor;
 
 /// (T / (8πμa³Ω), solid fraction, settled).
-pub fn spun_sphere(cpd: u32, box_diameters: f64) -> anyhow::Result<(f64, f64, bool)> {
-    let mut b = PeriodicBox::new(cpd, box_diameters)?;
+pub fn spun_sphere(
+    cpd: u32,
+    box_diameters: f64,
+    sets: &[String],
+) -> anyhow::Result<(f64, f64, bool)> {
+    let mut b = PeriodicBox::with_sets(cpd, box_diameters, sets)?;
     let a = b.sphere().radius;
     // Surface speed Ωa as the drag case's stream: Stokes flow.
     let omega = MEAN_VELOCITY / a;
@@ -44,7 +48,7 @@ pub fn run(options: &Options) -> anyhow::Result<Vec<Row>> {
     let boxes = box_sides(options);
     let mut rows = Vec::new();
     for &l in &boxes {
-        let (t, c, settled) = spun_sphere(cpd, l)?;
+        let (t, c, settled) = spun_sphere(cpd, l, &options.sets)?;
         rows.push(Row::new(
             "torque",
             format!(

@@ -61,9 +61,9 @@ pub struct Approach {
 }
 
 /// Drives the pinned sphere through the gaps at `cpd` cells per diameter, with or
-/// without the lubrication correction.
-pub fn approach(cpd: u32, lubrication: bool) -> anyhow::Result<Approach> {
-    approach_at(cpd, lubrication, &GAPS, &[])
+/// without the lubrication correction, with extra scenario settings `sets`.
+pub fn approach(cpd: u32, lubrication: bool, sets: &[String]) -> anyhow::Result<Approach> {
+    approach_at(cpd, lubrication, &GAPS, sets)
 }
 
 /// What the pinned sphere approaches.
@@ -95,9 +95,8 @@ pub fn approach_target(
     gaps: &[f64],
     sets: &[String],
 ) -> anyhow::Result<Approach> {
-    let mut all = vec![format!("numerics.cells_per_diameter={cpd}")];
-    all.extend_from_slice(sets);
-    let s = load_scenario("clean-dm3", &all)?;
+    let own = [format!("numerics.cells_per_diameter={cpd}")];
+    let s = load_scenario("clean-dm3", &super::with_settings(sets, &own))?;
     let setup = Setup::new(s.clone());
     let d = s.particles.diameter;
     let a = 0.5 * d;
@@ -279,8 +278,8 @@ pub const APPROACH_TOLERANCE: f64 = 0.10;
 
 pub fn run(options: &Options) -> anyhow::Result<Vec<Row>> {
     let cpd = options.resolution.unwrap_or(9);
-    let spm = approach(cpd, false)?;
-    let lub = approach(cpd, true)?;
+    let spm = approach(cpd, false, &options.sets)?;
+    let lub = approach(cpd, true, &options.sets)?;
     let fitted = fit_offset(&spm, spm.cutoff).unwrap_or(f64::NAN);
     let mut rows = vec![Row::new(
         "wall-approach",
