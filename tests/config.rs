@@ -174,3 +174,26 @@ fn listed_particles_must_be_in_the_fluid_and_apart() {
     let e = error_of("[particles]\ninitial = [{ position = [1e-8, 4e-7, 4e-7] }]\n");
     assert!(e.contains("particles.initial[0].position"), "{e}");
 }
+
+/// The lubrication offset follows the interface width by default (the wall-approach fits:
+/// 0.55 cells at ξ = h, 0.19 at h/2); a set value is kept; a width no fit covers needs
+/// the offset set, and says so.
+#[test]
+fn lubrication_offset_follows_the_interface_width() {
+    let at = |toml: &str| parse_scenario(toml, &[]).unwrap().numerics;
+    assert_eq!(at("").lubrication_offset_cells(), 0.55);
+    let thin = at("[numerics]\ninterface_width = 0.5\n");
+    assert_eq!(thin.lubrication_offset_cells(), 0.19);
+    let set = at("[numerics]\ninterface_width = 0.5\nlubrication_offset = 0.3\n");
+    assert_eq!(set.lubrication_offset_cells(), 0.3);
+    let e = error_of("[numerics]\ninterface_width = 2.0\n");
+    assert!(
+        e.contains("numerics.lubrication_offset") && e.contains("interface_width = 2"),
+        "{e}"
+    );
+    let e = error_of("[numerics]\nlubrication_offset = -1.0\n");
+    assert!(
+        e.contains("numerics.lubrication_offset") && e.contains("-1"),
+        "{e}"
+    );
+}

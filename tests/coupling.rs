@@ -302,3 +302,18 @@ fn pinned_sphere_near_a_wall_with_lubrication() {
     let err = r.lambda[0] / brenner_wall_drag(0.3) - 1.0;
     assert!(err.abs() < 0.15, "λ error {err}");
 }
+
+/// The same at a half-cell interface (`numerics.interface_width = 0.5`), 0.2a from the
+/// wall: the offset ε follows the interface (0.19 cells, fitted at d/9). Measured at d/6:
+/// the grid alone −20.4 %, with ε = 0.19 −2.0 %, with ξ = h's 0.55 +15.9 %. 10 %: the
+/// issue's tolerance for the approach, which ξ = h's offset would fail here.
+#[test]
+fn pinned_sphere_near_a_wall_with_a_half_cell_interface() {
+    use foulsim::references::brenner_wall_drag;
+    use foulsim::validation::wall_approach::approach_at;
+    let sets = ["numerics.interface_width=0.5".to_string()];
+    let r = approach_at(6, true, &[0.2], &sets).unwrap();
+    assert!(r.settled[0]);
+    let err = r.lambda[0] / brenner_wall_drag(0.2) - 1.0;
+    assert!(err.abs() < 0.10, "λ error {err}");
+}

@@ -109,8 +109,10 @@ pub struct Numerics {
     /// 4 % of Brenner at d/9).
     pub lubrication_cutoff: f64,
     /// Gap ε the smoothed profiles add to a squeeze flow, in cells: the lubrication force
-    /// is 6πμR²(1/h − 1/(h + ε)) less its value at h_c. Default 0.55 (fitted in
-    /// `foulsim validate wall-approach`); a very large value gives the paper's 1/h − 1/h_c.
+    /// is 6πμR²(1/h − 1/(h + ε)) less its value at h_c. Default 0 = the fit of
+    /// `foulsim validate wall-approach` for the interface width (0.55 at ξ = h, 0.29 at
+    /// 0.75h, 0.19 at h/2: [`crate::particles::lubrication::fitted_offset`]); a very large value
+    /// gives the paper's 1/h − 1/h_c.
     pub lubrication_offset: f64,
     /// Smallest gap used in the lubrication force, as a fraction of the particle radius
     /// (regularisation). Default 0.01.
@@ -125,6 +127,16 @@ pub struct Numerics {
 }
 
 impl Numerics {
+    /// The lubrication offset ε in cells: as set, or (0) the fit for the interface width.
+    /// `Scenario::validate` refuses a 0 where no fit covers the width.
+    pub fn lubrication_offset_cells(&self) -> f64 {
+        if self.lubrication_offset > 0.0 {
+            return self.lubrication_offset;
+        }
+        crate::particles::lubrication::fitted_offset(self.interface_width)
+            .expect("validate() refuses an automatic offset without a fit")
+    }
+
     /// The particle sub-step's safety factors [Hertz time, lubrication time].
     pub fn particle_safety(&self) -> [f64; 2] {
         [
@@ -148,7 +160,7 @@ impl Default for Numerics {
             lubrication_substep_safety: 0.5,
             particle_integrator: ParticleIntegrator::Verlet,
             lubrication_cutoff: 4.0,
-            lubrication_offset: 0.55,
+            lubrication_offset: 0.0,
             lubrication_min_gap: 0.01,
             tangential_lubrication: false,
             max_cfl: 0.5,

@@ -84,7 +84,31 @@ impl Scenario {
             "a fraction in (0, 1.5] (explicit lubrication drag is unstable from 2)",
         )?;
         positive("numerics.lubrication_cutoff", n.lubrication_cutoff, "cells")?;
-        positive("numerics.lubrication_offset", n.lubrication_offset, "cells")?;
+        if !(n.lubrication_offset.is_finite() && n.lubrication_offset >= 0.0) {
+            return Err(bad(
+                "numerics.lubrication_offset",
+                n.lubrication_offset,
+                "a finite number of cells, or 0 for the fit at the interface width",
+            ));
+        }
+        if n.lubrication_offset == 0.0
+            && crate::particles::lubrication::fitted_offset(n.interface_width).is_none()
+        {
+            let fits = crate::particles::lubrication::FITTED_OFFSETS;
+            return Err(bad(
+                "numerics.lubrication_offset",
+                "0 (the fit at the interface width)",
+                &format!(
+                    "a value in cells at numerics.interface_width = {}: ε is fitted only \
+                     for widths {} … {} cells (fit one with `foulsim validate \
+                     wall-approach --set numerics.interface_width={}`)",
+                    n.interface_width,
+                    fits[0].0,
+                    fits[fits.len() - 1].0,
+                    n.interface_width
+                ),
+            ));
+        }
         in_range(
             "numerics.lubrication_min_gap",
             n.lubrication_min_gap,

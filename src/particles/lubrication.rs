@@ -16,6 +16,28 @@
 //! misses of Reynolds' 6πμR²/h is 6πμR²(1/h − 1/(h + ε)) at every gap, not only below
 //! a cell. ε → ∞ gives the paper's `1/h − 1/h_c`. `foulsim validate wall-approach` fits
 //! ε on some gaps and checks the others against Brenner (docs/validation.md).
+//!
+//! ε belongs to the interface: the thinner the smoothed surfaces, the less of a gap the
+//! grid misses (fitted at d/9: 0.554 cells at ξ = h, 0.295 at 0.75h, 0.192 at h/2). So the
+//! default ε follows `numerics.interface_width` ([`fitted_offset`]), as the viscous
+//! sub-steps do.
+
+/// ε (cells) fitted on `foulsim validate wall-approach` at d/9, rounded, by interface
+/// width ξ (cells), narrowest first (docs/validation.md, `wall-approach`).
+pub const FITTED_OFFSETS: [(f64, f64); 3] = [(0.5, 0.19), (0.75, 0.29), (1.0, 0.55)];
+
+/// The default ε (cells) at interface width `xi` (cells): a fit of [`FITTED_OFFSETS`], or
+/// linear between the two either side (the line from 0.5 to 1 alone, 0.37 at 0.75, keeps
+/// 0.75's λ within 4.4 % of Brenner to 0.1a: docs/validation.md); None outside them,
+/// where no fit says what the grid misses.
+pub fn fitted_offset(xi: f64) -> Option<f64> {
+    FITTED_OFFSETS.windows(2).find_map(|w| {
+        let [(x0, e0), (x1, e1)] = [w[0], w[1]];
+        (x0..=x1)
+            .contains(&xi)
+            .then(|| e0 + (e1 - e0) * (xi - x0) / (x1 - x0))
+    })
+}
 
 /// The resistance ζ with F = −ζ v_n (kg/s) at gap h; zero beyond the cutoff. `offset`
 /// is ε (m; `f64::INFINITY` for the paper's form).
@@ -81,6 +103,17 @@ pub fn max_resistance(viscosity: f64, r_eff: f64, cutoff: f64, min_gap: f64, off
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fitted_offset_is_the_fits_and_linear_between() {
+        assert_eq!(fitted_offset(1.0), Some(0.55));
+        assert_eq!(fitted_offset(0.5), Some(0.19));
+        assert_eq!(fitted_offset(0.75), Some(0.29));
+        let mid = fitted_offset(0.625).unwrap();
+        assert!((mid - 0.24).abs() < 1e-12, "{mid}");
+        assert_eq!(fitted_offset(0.4), None);
+        assert_eq!(fitted_offset(1.5), None);
+    }
 
     #[test]
     fn reynolds_limit_continuous_cutoff_and_regularised() {

@@ -212,7 +212,7 @@ impl Interactions {
             min_separation: p.min_separation,
             lubrication_cutoff: s.numerics.lubrication_cutoff * h,
             lubrication_min_gap: s.numerics.lubrication_min_gap,
-            lubrication_offset: s.numerics.lubrication_offset * h,
+            lubrication_offset: s.numerics.lubrication_offset_cells() * h,
             damping: super::contact::damping_for_restitution(p.restitution),
             tangential_lubrication: s.numerics.tangential_lubrication,
             terms: Terms::ALL,
