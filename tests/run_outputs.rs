@@ -19,7 +19,14 @@ fn run_writes_scenario_timeseries_summary_and_vtk() {
         &dir,
     );
     let stdout = String::from_utf8_lossy(&out.stdout);
-    for derived in ["cells", "Re_p", "viscous CFL", "Debye length", "porosity"] {
+    for derived in [
+        "cells",
+        "interface",
+        "Re_p",
+        "viscous CFL",
+        "Debye length",
+        "porosity",
+    ] {
         assert!(stdout.contains(derived), "missing `{derived}` in {stdout}");
     }
 

@@ -163,6 +163,17 @@ impl Setup {
                 k.c,
                 k.offset_cells
             ),
+            format!(
+                "interface        ξ = {} cells; lubrication ε = {:.3} cells ({}), h_c = {} cells",
+                sc.numerics.interface_width,
+                sc.numerics.lubrication_offset_cells(),
+                if sc.numerics.lubrication_offset > 0.0 {
+                    "as set"
+                } else {
+                    "the fit for ξ"
+                },
+                sc.numerics.lubrication_cutoff
+            ),
             format!("viscous CFL      ν dt/h² = {:.3}", s.viscous_cfl),
             format!(
                 "Re_p (estimate)  {:.3} (advective CFL {:.3})",
