@@ -123,7 +123,8 @@ enum Command {
     /// velocity, vs Hasimoto/Sangani–Acrivos at L = 4d and 8d, d/--resolution, default
     /// 9, the convergence d/6 → d/12 at 4d, and a dense array at L = 4d/3 at d/9 and
     /// extrapolated from d/6, d/9, d/12; --box L runs that side only, with 2³ or more
-    /// spheres where one would meet its own image), random-array (equilibrium hard-sphere
+    /// spheres where one would meet its own image; and K's spread over six sub-cell
+    /// positions of the sphere, the grid's ripple on a moving one), random-array (equilibrium hard-sphere
     /// arrangements of fixed spheres in a 4d periodic cube at c = 0.2 and 0.3, seeds 1–3
     /// or --seed, each at d/6, d/9, d/12 and extrapolated, vs the random-array fit of van
     /// der Hoef et al. 2005; c = 0.4 and 0.5, a deposit's packing, reported; ~17 min),

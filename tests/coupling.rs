@@ -197,6 +197,19 @@ fn array_drag_with_a_half_cell_interface() {
     assert!(err.abs() < 0.02, "K error {err}");
 }
 
+/// A sphere's drag does not depend on where it sits in its cell: the SC array (L = 4d,
+/// d/6) at six sub-cell positions of its centre, with the half-cell interface, whose
+/// ripple is the larger (measured: 0.37 % of K at d/6, 0.18 % at d/9; at ξ = h 0.02 % and
+/// below 0.01 %). 1 %: `drag`'s tolerance on this spread.
+#[test]
+fn array_drag_does_not_depend_on_the_subcell_position() {
+    use foulsim::validation::drag::{spread, subcell_drags, SUBCELL_SPREAD_TOLERANCE};
+    let sets = ["numerics.interface_width=0.5".to_string()];
+    let drags = subcell_drags(6, 4.0, &sets).unwrap();
+    let s = spread(&drags);
+    assert!(s < SUBCELL_SPREAD_TOLERANCE, "spread {s}: {drags:?}");
+}
+
 /// Where a sphere's profile does not reach its own image (d/4, L = 4d), a lattice of 2³
 /// spheres is the same array as one sphere in its unit cell: the same K to the runs'
 /// convergence (1e-5 per check).

@@ -406,6 +406,21 @@ pub fn run(options: &Options) -> anyhow::Result<Vec<Row>> {
         ));
         rows.extend(dense_rows(&dense_array_drags(&options.sets)?));
     }
+    let l = options.box_diameters.unwrap_or(4.0);
+    let drags = subcell_drags(cpd, l, &options.sets)?;
+    let k = drags.iter().map(|r| r.k);
+    let (lo, hi) = (
+        k.clone().fold(f64::INFINITY, f64::min),
+        k.fold(0.0, f64::max),
+    );
+    rows.push(Row::new(
+        "drag",
+        format!("K spread, 6 sub-cell positions (K {lo:.5} … {hi:.5}), L = {l}d, d/{cpd}"),
+        spread(&drags),
+        0.0,
+        SUBCELL_SPREAD_TOLERANCE,
+        "the flow does not depend on where the array sits: the grid's ripple on a moving sphere",
+    ));
     Ok(rows)
 }
 
@@ -448,6 +463,60 @@ fn dense_rows(runs: &[(u32, ArrayDrag)]) -> Vec<Row> {
     rows
 }
 
+/// Where the sphere's centre sits in its cell, in cells from the box's centre: on it,
+/// along x, across a face diagonal and a body diagonal.
+pub const SUBCELL_OFFSETS: [V3; 6] = [
+    [0.0, 0.0, 0.0],
+    [0.25, 0.0, 0.0],
+    [0.5, 0.0, 0.0],
+    [0.5, 0.5, 0.0],
+    [0.5, 0.5, 0.5],
+    [0.25, 0.25, 0.25],
+];
+
+/// K of the one-sphere array (side `box_diameters`, which must keep the profile off its
+/// own image) with the sphere's centre at each of [`SUBCELL_OFFSETS`]. Stokes flow past an
+/// array does not depend on where the array sits, so the spread of these is the grid's:
+/// the ripple in the force on a sphere that moves across the cells.
+pub fn subcell_drags(
+    cpd: u32,
+    box_diameters: f64,
+    sets: &[String],
+) -> anyhow::Result<Vec<ArrayDrag>> {
+    anyhow::ensure!(
+        lattice_per_side(cpd, box_diameters, sets)? == 1,
+        "--box {box_diameters}: the sub-cell scan needs a box in which one sphere's profile \
+         keeps off its own image"
+    );
+    let cells = box_diameters * f64::from(cpd);
+    SUBCELL_OFFSETS
+        .iter()
+        .map(|off| {
+            let at = off.map(|o| 0.5 + o / cells);
+            let mut b = PeriodicBox::spheres(cpd, box_diameters, &[at], sets)?;
+            Ok(held_drag(&mut b))
+        })
+        .collect()
+}
+
+/// (max − min)/mean of the settled drags' K; NaN if one did not settle.
+pub fn spread(drags: &[ArrayDrag]) -> f64 {
+    if drags.iter().any(|r| !r.settled) {
+        return f64::NAN;
+    }
+    let k: Vec<f64> = drags.iter().map(|r| r.k).collect();
+    let (lo, hi) = k
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| {
+            (l.min(x), h.max(x))
+        });
+    (hi - lo) / (k.iter().sum::<f64>() / k.len() as f64)
+}
+
+/// The sub-cell spread: 1 %, a fifth of the drag's own tolerance, so that the ripple a
+/// moving sphere feels stays well inside what the array's K is checked to.
+pub const SUBCELL_SPREAD_TOLERANCE: f64 = 0.01;
+
 /// The dense array at d/9 (its resolution error, measured −12.5 %; a guard on its size).
 const DENSE_TOLERANCE: f64 = 0.20;
 /// The extrapolated dense-array K: the series' 1 % at this c and the extrapolation's own.
@@ -456,6 +525,22 @@ pub const EXTRAPOLATED_TOLERANCE: f64 = 0.03;
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn drag(k: f64, settled: bool) -> ArrayDrag {
+        ArrayDrag {
+            k,
+            concentration: 0.01,
+            steps: 100,
+            settled,
+        }
+    }
+
+    #[test]
+    fn spread_is_the_range_over_the_mean_and_needs_every_run_settled() {
+        let s = spread(&[drag(1.0, true), drag(1.02, true), drag(0.99, true)]);
+        assert!((s - 0.03 / (3.01 / 3.0)).abs() < 1e-12, "{s}");
+        assert!(spread(&[drag(1.0, true), drag(1.0, false)]).is_nan());
+    }
 
     /// A synthetic K∞ − C h^p is recovered from three points, and a non-monotonic triple
     /// is refused.
