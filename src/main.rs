@@ -143,7 +143,7 @@ enum Command {
     /// the periodic-box correction; d/6, box 4d, 60 000 steps, ~9 min), thermal-flux (the
     /// clean membrane's mean flux and Re_p with the noise on and off; d/6, 1500 steps).
     Validate {
-        /// Cases to run (default: all).
+        /// Cases to run (default: all; with --set, all that take it).
         cases: Vec<String>,
         /// Print one JSON object per check instead of the table.
         #[arg(long)]
@@ -339,10 +339,14 @@ fn execute(command: Command) -> anyhow::Result<ExitCode> {
             seed,
             sets,
         } => {
-            let cases: Vec<String> = if cases.is_empty() {
-                validation::CASES.iter().map(|s| s.to_string()).collect()
-            } else {
-                cases
+            // With settings and no case named: every case that takes them.
+            let cases: Vec<String> = match (cases.is_empty(), sets.is_empty()) {
+                (false, _) => cases,
+                (true, true) => validation::CASES.iter().map(|s| s.to_string()).collect(),
+                (true, false) => validation::TAKES_SETTINGS
+                    .iter()
+                    .map(|s| s.to_string())
+                    .collect(),
             };
             validation::check_request(&cases, &sets)?;
             if !sets.is_empty() {
