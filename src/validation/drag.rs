@@ -406,7 +406,9 @@ pub fn run(options: &Options) -> anyhow::Result<Vec<Row>> {
         ));
         rows.extend(dense_rows(&dense_array_drags(&options.sets)?));
     }
-    let l = options.box_diameters.unwrap_or(4.0);
+    // At L = 4d whatever --box says: a dense box needs several spheres, whose positions
+    // in their cells differ.
+    let l = 4.0;
     let drags = subcell_drags(cpd, l, &options.sets)?;
     let k = drags.iter().map(|r| r.k);
     let (lo, hi) = (
