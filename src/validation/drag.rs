@@ -410,11 +410,7 @@ pub fn run(options: &Options) -> anyhow::Result<Vec<Row>> {
     // in their cells differ.
     let l = 4.0;
     let drags = subcell_drags(cpd, l, &options.sets)?;
-    let k = drags.iter().map(|r| r.k);
-    let (lo, hi) = (
-        k.clone().fold(f64::INFINITY, f64::min),
-        k.fold(0.0, f64::max),
-    );
+    let (lo, hi) = k_range(&drags);
     rows.push(Row::new(
         "drag",
         format!("K spread, 6 sub-cell positions (K {lo:.5} … {hi:.5}), L = {l}d, d/{cpd}"),
@@ -506,13 +502,18 @@ pub fn spread(drags: &[ArrayDrag]) -> f64 {
     if drags.iter().any(|r| !r.settled) {
         return f64::NAN;
     }
-    let k: Vec<f64> = drags.iter().map(|r| r.k).collect();
-    let (lo, hi) = k
+    let (lo, hi) = k_range(drags);
+    let mean = drags.iter().map(|r| r.k).sum::<f64>() / drags.len() as f64;
+    (hi - lo) / mean
+}
+
+/// The smallest and largest K of the drags.
+pub fn k_range(drags: &[ArrayDrag]) -> (f64, f64) {
+    drags
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| {
-            (l.min(x), h.max(x))
-        });
-    (hi - lo) / (k.iter().sum::<f64>() / k.len() as f64)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
+            (lo.min(r.k), hi.max(r.k))
+        })
 }
 
 /// The sub-cell spread: 1 %, a fifth of the drag's own tolerance, so that the ripple a
