@@ -342,8 +342,8 @@ fn execute(command: Command) -> anyhow::Result<ExitCode> {
             // With settings and no case named: every case that takes them.
             let cases: Vec<String> = match (cases.is_empty(), sets.is_empty()) {
                 (false, _) => cases,
-                (true, true) => validation::CASES.iter().map(|s| s.to_string()).collect(),
-                (true, false) => validation::TAKES_SETTINGS
+                (true, true) => validation::cases().iter().map(|s| s.to_string()).collect(),
+                (true, false) => validation::cases_taking_settings()
                     .iter()
                     .map(|s| s.to_string())
                     .collect(),

@@ -106,27 +106,11 @@ pub struct Options {
     /// Seed of the statistical cases' random stress; None = 1.
     pub seed: Option<u64>,
     /// Scenario settings (`key=value`, as `run --set`) applied to the scenario of every
-    /// case in [`TAKES_SETTINGS`] before the case's own (its resolution, box, seed, noise),
+    /// case of [`cases_taking_settings`] before the case's own (its resolution, box, seed, noise),
     /// for numerics studies such as `numerics.interface_width=0.5`. Checked by
     /// [`check_request`].
     pub sets: Vec<String>,
 }
-
-/// The cases that build their fluid from a scenario, and so take `--set`. The others
-/// (the direct solvers, the endless pore, the particle-only cases) build what they test
-/// themselves.
-pub const TAKES_SETTINGS: &[&str] = &[
-    "clean-membrane",
-    "drag",
-    "random-array",
-    "torque",
-    "wall-approach",
-    "pair-approach",
-    "pore-entry",
-    "fluid-variance",
-    "diffusion",
-    "thermal-flux",
-];
 
 /// Keys that each case sets itself, from its own options.
 const OWN_KEYS: [(&str, &str); 2] = [
@@ -139,20 +123,21 @@ const OWN_KEYS: [(&str, &str); 2] = [
 /// a key a case sets from its own option, or a key or value the scenario does not accept:
 /// the scenario's own error, which names both).
 pub fn check_request(cases: &[String], sets: &[String]) -> anyhow::Result<()> {
-    if let Some(other) = cases.iter().find(|c| !CASES.contains(&c.as_str())) {
+    let (all, taking) = (self::cases(), cases_taking_settings());
+    if let Some(other) = cases.iter().find(|c| !all.contains(&c.as_str())) {
         anyhow::bail!(
             "unknown validation case `{other}`; cases: {}",
-            CASES.join(", ")
+            all.join(", ")
         );
     }
     if sets.is_empty() {
         return Ok(());
     }
-    if let Some(case) = cases.iter().find(|c| !TAKES_SETTINGS.contains(&c.as_str())) {
+    if let Some(case) = cases.iter().find(|c| !taking.contains(&c.as_str())) {
         anyhow::bail!(
             "--set: the case `{case}` builds what it tests without a scenario and takes no \
              settings; expected only cases of: {}",
-            TAKES_SETTINGS.join(", ")
+            taking.join(", ")
         );
     }
     for set in sets {
@@ -170,26 +155,42 @@ pub fn with_settings(options_sets: &[String], own: &[String]) -> Vec<String> {
     options_sets.iter().chain(own).cloned().collect()
 }
 
-/// Case names in the order `foulsim validate` runs them.
-pub const CASES: &[&str] = &[
-    "solvers",
-    "poiseuille",
-    "clean-membrane",
-    "hertz",
-    "dlvo",
-    "friction",
-    "rolling",
-    "rim",
-    "drag",
-    "random-array",
-    "torque",
-    "wall-approach",
-    "pair-approach",
-    "pore-entry",
-    "fluid-variance",
-    "diffusion",
-    "thermal-flux",
+/// Case names in the order `foulsim validate` runs them, and whether each builds its
+/// fluid from a scenario and so takes `--set`. The others (the direct solvers, the endless
+/// pore, the particle-only cases) build what they test themselves.
+const CATALOGUE: &[(&str, bool)] = &[
+    ("solvers", false),
+    ("poiseuille", false),
+    ("clean-membrane", true),
+    ("hertz", false),
+    ("dlvo", false),
+    ("friction", false),
+    ("rolling", false),
+    ("rim", false),
+    ("drag", true),
+    ("random-array", true),
+    ("torque", true),
+    ("wall-approach", true),
+    ("pair-approach", true),
+    ("pore-entry", true),
+    ("fluid-variance", true),
+    ("diffusion", true),
+    ("thermal-flux", true),
 ];
+
+/// Every case, in the order `foulsim validate` runs them.
+pub fn cases() -> Vec<&'static str> {
+    CATALOGUE.iter().map(|&(name, _)| name).collect()
+}
+
+/// The cases that take `--set`, in the same order.
+pub fn cases_taking_settings() -> Vec<&'static str> {
+    CATALOGUE
+        .iter()
+        .filter(|&&(_, takes)| takes)
+        .map(|&(name, _)| name)
+        .collect()
+}
 
 /// Runs one case by name.
 pub fn run_case(name: &str, options: &Options) -> anyhow::Result<Vec<Row>> {
@@ -213,7 +214,7 @@ pub fn run_case(name: &str, options: &Options) -> anyhow::Result<Vec<Row>> {
         "thermal-flux" => thermal_flux::run(options)?,
         other => anyhow::bail!(
             "unknown validation case `{other}`; cases: {}",
-            CASES.join(", ")
+            cases().join(", ")
         ),
     })
 }
