@@ -112,11 +112,8 @@ pub fn measure(
     seed: u64,
     sets: &[String],
 ) -> anyhow::Result<VarianceRun> {
-    let mut s = if sets.is_empty() {
-        Scenario::default()
-    } else {
-        parse_scenario(&Scenario::default().to_toml(), sets)?
-    };
+    // The default scenario round-trips through TOML exactly, so no settings give it back.
+    let mut s = parse_scenario(&Scenario::default().to_toml(), sets)?;
     s.numerics.cells_per_diameter = cpd;
     s.fluid.thermal_fluctuations = true;
     s.seed = seed;
