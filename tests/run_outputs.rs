@@ -316,7 +316,7 @@ fn report_redraws_plots_and_summary_from_the_files() {
 
 /// `validate` refuses, before any work, what it could not run: an unknown case, `--set` on
 /// a case that builds without a scenario, a key a case sets from its own option, and a key
-/// the scenario does not have; each error names what it refuses.
+/// the scenario does not have; each error names what it refuses, and the exit code is 2.
 #[test]
 fn validate_refuses_bad_cases_and_settings_before_any_work() {
     let refusals: [(&[&str], &str); 4] = [
@@ -342,8 +342,9 @@ fn validate_refuses_bad_cases_and_settings_before_any_work() {
             .args(args)
             .output()
             .unwrap();
-        assert!(!out.status.success(), "expected {args:?} to fail");
         let err = String::from_utf8_lossy(&out.stderr);
+        // Exit 2, as for any other bad input (1 is a check that failed).
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
         assert!(err.contains(says), "{args:?}: {err}");
         // Refused before the first case ran: nothing was printed of any case.
         assert!(!err.contains(": done"), "{args:?} ran a case: {err}");

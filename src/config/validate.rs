@@ -22,6 +22,13 @@ pub enum ConfigError {
     File { path: String, message: String },
     #[error("--set {set}: {message}")]
     Override { set: String, message: String },
+    /// A command-line argument that is not a scenario key (a validation case's name).
+    #[error("{what} `{value}`: expected {expected}")]
+    Argument {
+        what: String,
+        value: String,
+        expected: String,
+    },
 }
 
 fn bad(key: &str, value: impl std::fmt::Display, expected: &str) -> ConfigError {

@@ -27,6 +27,7 @@ pub mod wall_slide;
 
 use serde::Serialize;
 
+use crate::config::ConfigError;
 use crate::diagnostics::statistics::Estimate;
 use crate::diagnostics::SteadyDetector;
 use crate::model::Model;
@@ -127,25 +128,35 @@ const OWN_KEYS: [(&str, &str); 2] = [
 pub fn check_request(cases: &[String], sets: &[String]) -> anyhow::Result<()> {
     let (all, taking) = (self::cases(), cases_taking_settings());
     if let Some(other) = cases.iter().find(|c| !all.contains(&c.as_str())) {
-        anyhow::bail!(
-            "unknown validation case `{other}`; cases: {}",
-            all.join(", ")
-        );
+        return Err(ConfigError::Argument {
+            what: "unknown validation case".into(),
+            value: other.clone(),
+            expected: format!("one of: {}", all.join(", ")),
+        }
+        .into());
     }
     if sets.is_empty() {
         return Ok(());
     }
     if let Some(case) = cases.iter().find(|c| !taking.contains(&c.as_str())) {
-        anyhow::bail!(
-            "--set: the case `{case}` builds what it tests without a scenario and takes no \
-             settings; expected only cases of: {}",
-            taking.join(", ")
-        );
+        return Err(ConfigError::Override {
+            set: sets.join(" "),
+            message: format!(
+                "the case `{case}` builds what it tests without a scenario and takes no \
+                 settings; expected only cases of: {}",
+                taking.join(", ")
+            ),
+        }
+        .into());
     }
     for set in sets {
         let key = set.split('=').next().unwrap_or("").trim();
         if let Some((_, option)) = OWN_KEYS.iter().find(|(k, _)| *k == key) {
-            anyhow::bail!("--set {set}: `{key}` is set by each case; expected {option} instead");
+            return Err(ConfigError::Override {
+                set: set.clone(),
+                message: format!("`{key}` is set by each case; expected {option} instead"),
+            }
+            .into());
         }
     }
     crate::config::load_scenario("clean-dm3", sets)?;
