@@ -27,7 +27,8 @@
 //!     below −3σ; or over the stage, Rt at its end (the mean of the last window) below
 //!     its highest window mean by more than 3σ of their difference: "undetermined (Rt
 //!     falls within the stage)";
-//!   - a stage at pressure factor ≤ 0 (a backwash): **"backwash"**.
+//!   - a stage at pressure factor < 0 (a backwash): **"backwash"**; at 0 (the suspension
+//!     at rest, Rt = 0): **"no drive"**.
 //!
 //! Each half's fit uses all its samples, so noise that flips a local fit's sign leaves it
 //! alone: a white-noise Rt is "undetermined" (test), a logistic S "pore filling then cake"
@@ -236,8 +237,14 @@ pub fn classify(t: &[f64], rt: &[f64], window: f64, pressure_factor: f64) -> Sta
         shape.mode = "none".into();
         return shape;
     };
-    if pressure_factor <= 0.0 {
+    // Without a forward drive Rt is not a filtration's resistance: ΔP/(μJ) of a reversed
+    // flow (a backwash), or 0 over the noise's flux at rest.
+    if pressure_factor < 0.0 {
         shape.mode = "backwash".into();
+        return shape;
+    }
+    if pressure_factor == 0.0 {
+        shape.mode = "no drive".into();
         return shape;
     }
     // (t, Rt'') inside the tested span, and the significant signs among them.
@@ -420,6 +427,7 @@ mod tests {
         assert_eq!(r.mode, "cake");
         assert_eq!(r.inflection_time, None);
         assert_eq!(classify(&t, &c, 2e-6, -8.0).mode, "backwash");
+        assert_eq!(classify(&t, &c, 2e-6, 0.0).mode, "no drive");
     }
 
     #[test]
