@@ -227,6 +227,15 @@ impl Setup {
                 end * 1e6
             ));
         }
+        if sc.output.every > end + 0.5 * sc.numerics.dt {
+            lines.push(format!(
+                "timeseries       note: output.every = {:.4} µs is longer than the run ({:.4} µs): \
+                 timeseries.csv holds a row per stage end only, too few for the plots and the \
+                 stage analysis",
+                sc.output.every * 1e6,
+                end * 1e6
+            ));
+        }
         lines.join("\n")
     }
 }
@@ -248,5 +257,21 @@ mod tests {
         assert_eq!((s.grid.nx, s.grid.ny, s.grid.nz), (144, 72, 72));
         assert!((s.scales.viscous_cfl - 3.24).abs() < 0.01);
         assert!((s.scales.porosity_nominal - 0.441).abs() < 0.001);
+    }
+
+    /// A row interval longer than the run is taken (a smoke run), with a note saying what
+    /// its time series will lack; the demo's own interval gets none.
+    #[test]
+    fn a_row_interval_longer_than_the_run_is_noted() {
+        let at = |sets: &[&str]| {
+            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            Setup::new(crate::config::load_scenario("demo", &sets).unwrap()).describe(0.44)
+        };
+        assert!(!at(&[]).contains("output.every"));
+        let short = at(&["stage.0.duration=2e-8"]);
+        assert!(
+            short.contains("output.every = 0.0500 µs is longer than the run (0.0200 µs)"),
+            "{short}"
+        );
     }
 }
