@@ -1,14 +1,49 @@
 //! Helpers shared by the integration tests that drive the `foulsim` binary.
 #![allow(dead_code)] // each test crate uses its own subset
 
+use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-/// An empty scratch directory for one test (what an earlier run left there is removed).
-pub fn fresh_dir(tag: &str) -> PathBuf {
+/// A test's scratch directory: removed when the test ends, kept (and named on stderr) when
+/// it fails, for a look at what the run left.
+pub struct ScratchDir(PathBuf);
+
+impl Drop for ScratchDir {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            eprintln!("kept for inspection: {}", self.0.display());
+        } else {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
+impl std::ops::Deref for ScratchDir {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for ScratchDir {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<OsStr> for ScratchDir {
+    fn as_ref(&self) -> &OsStr {
+        self.0.as_os_str()
+    }
+}
+
+/// An empty scratch directory for one test (what an earlier run left there is removed),
+/// not yet created.
+pub fn fresh_dir(tag: &str) -> ScratchDir {
     let dir = std::env::temp_dir().join(format!("foulsim-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    dir
+    ScratchDir(dir)
 }
 
 /// `foulsim args… --out dir`, without judging the outcome.
