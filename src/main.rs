@@ -508,10 +508,15 @@ fn print_summary(summary: &foulsim::simulation::Summary, dir: &std::path::Path) 
     );
     if summary.particles > 0 || summary.born > 0 {
         println!(
-            "particles: {} at the start, {} born; at the end {} in the feed, {} in the feed-side deposit, {} in the pores, {} in the exit deposit, {} suspended on the permeate side; {} passed, {} washed away; rejection {:.3}; final flux {:.5} m/s",
+            "particles: {} at the start, {} born; at the end {} in the feed, {} in the feed-side deposit, {} in the pores, {} in the exit deposit, {} suspended on the permeate side; {} passed, {} washed away; rejection {}; final flux {:.5} m/s",
             summary.particles, summary.born, summary.in_feed, summary.feed_side_deposit,
             summary.in_pores, summary.exit_deposit, summary.on_permeate_side, summary.passed, summary.washed_away,
-            summary.rejection, summary.flux_final
+            if summary.rejection.is_nan() {
+                "none yet (no particle has reached the membrane)".to_string()
+            } else {
+                format!("{:.3}", summary.rejection)
+            },
+            summary.flux_final
         );
     }
     if let Some(e) = summary.effective_area {
