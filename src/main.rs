@@ -110,7 +110,8 @@ enum Command {
     },
     /// List the built-in scenarios.
     Scenarios,
-    /// Run the physics checks and print measured against reference (exit 1 on a failure).
+    /// Run the physics checks and print measured against reference (exit 1 on a failure;
+    /// exit 2, before any work, for an unknown case or a setting no named case takes).
     ///
     /// Cases: solvers (direct solvers vs manufactured solutions), poiseuille (endless pore
     /// vs Hagen–Poiseuille at d/R, d/1.5R, d/2R; R = --resolution, default 9),

@@ -52,7 +52,7 @@ pub struct StageSummary {
     /// windows (for a stage run to its end and sampled often enough, its last 10 % and
     /// 20 %), each read as a run configured that long would be (its start-up and window
     /// from the shorter duration): a verdict that differs from `mode` here turns on where
-    /// the run stopped. Empty in a backwash.
+    /// the run stopped. Empty in a backwash or a stage without drive.
     pub mode_at_earlier_ends: Vec<ModeAtEnd>,
     /// Sign changes of the smoothed Rt'': (t, "+-" or "-+").
     pub sign_changes: Vec<(f64, String)>,
@@ -68,8 +68,8 @@ pub struct StageSummary {
     /// whether a concave-down Rt ("cake") comes with a feed-side deposit.
     pub deposit_location: String,
     /// Hermia's blocking laws fitted to J(V) over the rows after the start-up
-    /// (diagnostics::blocking_laws); null at a pressure factor ≤ 0 (a backwash) or with
-    /// fewer than 5 rows of J > 0.
+    /// (diagnostics::blocking_laws); null at a pressure factor ≤ 0 (a backwash, or a
+    /// stage without drive) or with fewer than 5 rows of J > 0.
     pub blocking_laws: Option<BlockingLaws>,
     /// Effective pore area (diagnostics::effective_area) at the stage's start and end:
     /// the `particles.csv` rows nearest to them, within an output interval; null if none.
@@ -510,11 +510,18 @@ fn stage_summaries(
             t_end: last.t,
             j_start: part[0].flux_mean,
             j_end: last.flux_mean,
-            j_max: part
-                .iter()
-                .map(|r| r.flux_mean * stage.pressure_factor.signum())
-                .fold(f64::NEG_INFINITY, f64::max)
-                * stage.pressure_factor.signum(),
+            j_max: {
+                // The largest flux in the drive's direction (−0.0 is no drive, not reversed).
+                let sign = if stage.pressure_factor < 0.0 {
+                    -1.0
+                } else {
+                    1.0
+                };
+                part.iter()
+                    .map(|r| r.flux_mean * sign)
+                    .fold(f64::NEG_INFINITY, f64::max)
+                    * sign
+            },
             rt_end: tmp / (mu * last.flux_mean),
             mode: shape.mode,
             inflection_time: shape.inflection_time,

@@ -49,8 +49,9 @@ fn compare_four(
 #[test]
 fn the_means_cross_where_the_closed_form_says() {
     // A: J = 0.9 − 1e5 t and 1.1 − 1e5 t (mean 1 − 1e5 t); B: 0.5 and 0.7 (mean 0.6).
+    let root = fresh_dir("compare");
     let (text, json) = compare_four(
-        &fresh_dir("compare"),
+        &root,
         |dir, k| {
             let (j0, slope) = [(0.9, 1e5), (1.1, 1e5), (0.5, 0.0), (0.7, 0.0)][k];
             linear_run(dir, j0, slope)
@@ -116,8 +117,9 @@ fn a_later_stage_of_runs_written_differently_lines_up_from_its_start() {
     // A: 0.9 and 1.1 − 1e5 τ after 1 µs of warm-up, rows every 0.05 µs; B: 0.51 and 0.71
     // after 0.5 µs, rows every 0.04 µs. The means cross at τ = 3.9 µs, between the grid's
     // points (the grid starts at 0.025 µs with a spacing of 0.019875 µs).
+    let root = fresh_dir("compare-stage");
     let (text, json) = compare_four(
-        &fresh_dir("compare-stage"),
+        &root,
         |dir, k| {
             let (t_warm, every) = if k < 2 {
                 (1e-6, 0.05e-6)

@@ -343,7 +343,8 @@ fn validate_refuses_bad_cases_and_settings_before_any_work() {
             .output()
             .unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
-        // Exit 2, as for any other bad input (1 is a check that failed).
+        // Exit 2, as for any other bad input refused before work (1: a check failed, or a
+        // case could not run).
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
         assert!(err.contains(says), "{args:?}: {err}");
         // Refused before the first case ran: nothing was printed of any case.

@@ -235,6 +235,21 @@ impl Setup {
                 sc.output.every * 1e6,
                 end * 1e6
             ));
+        } else {
+            let short: Vec<String> = sc
+                .stage
+                .iter()
+                .filter(|st| sc.output.every > st.duration + 0.5 * sc.numerics.dt)
+                .map(|st| format!("`{}` ({:.4} µs)", st.name, st.duration * 1e6))
+                .collect();
+            if !short.is_empty() {
+                lines.push(format!(
+                    "timeseries       note: stage {} shorter than output.every = {:.4} µs: \
+                     a row at its end only, too few for its stage analysis",
+                    short.join(", "),
+                    sc.output.every * 1e6
+                ));
+            }
         }
         lines.join("\n")
     }
@@ -259,8 +274,8 @@ mod tests {
         assert!((s.scales.porosity_nominal - 0.441).abs() < 0.001);
     }
 
-    /// A row interval longer than the run is taken (a smoke run), with a note saying what
-    /// its time series will lack; the demo's own interval gets none.
+    /// A row interval longer than the run, or than one of its stages, is taken (a smoke
+    /// run), with a note saying what the time series will lack; the demo gets none.
     #[test]
     fn a_row_interval_longer_than_the_run_is_noted() {
         let at = |sets: &[&str]| {
@@ -272,6 +287,15 @@ mod tests {
         assert!(
             short.contains("output.every = 0.0500 µs is longer than the run (0.0200 µs)"),
             "{short}"
+        );
+        // One short stage among longer ones is named.
+        let staged = at(&[
+            "stage=[{name=\"f\",duration=1e-6},{name=\"rest\",duration=2e-8,pressure_factor=0.0}]",
+        ]);
+        assert!(
+            staged.contains("stage `rest` (0.0200 µs) shorter than output.every")
+                && !staged.contains("`f`"),
+            "{staged}"
         );
     }
 }

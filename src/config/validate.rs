@@ -3,7 +3,8 @@
 
 use super::{InitialParticles, Scenario};
 
-/// What is wrong with a scenario. The CLI exits with code 2 on any of these.
+/// What is wrong with a scenario, or with a command-line argument that names one (a
+/// validation case). The CLI exits with code 2 on any of these.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum ConfigError {
     #[error("scenario key `{key}` = {value}: expected {expected}")]

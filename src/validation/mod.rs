@@ -128,19 +128,14 @@ const OWN_KEYS: [(&str, &str); 2] = [
 pub fn check_request(cases: &[String], sets: &[String]) -> anyhow::Result<()> {
     let (all, taking) = (self::cases(), cases_taking_settings());
     if let Some(other) = cases.iter().find(|c| !all.contains(&c.as_str())) {
-        return Err(ConfigError::Argument {
-            what: "unknown validation case".into(),
-            value: other.clone(),
-            expected: format!("one of: {}", all.join(", ")),
-        }
-        .into());
+        return Err(unknown_case(other).into());
     }
     if sets.is_empty() {
         return Ok(());
     }
     if let Some(case) = cases.iter().find(|c| !taking.contains(&c.as_str())) {
         return Err(ConfigError::Override {
-            set: sets.join(" "),
+            set: sets.join(" --set "),
             message: format!(
                 "the case `{case}` builds what it tests without a scenario and takes no \
                  settings; expected only cases of: {}",
@@ -161,6 +156,14 @@ pub fn check_request(cases: &[String], sets: &[String]) -> anyhow::Result<()> {
     }
     crate::config::load_scenario("clean-dm3", sets)?;
     Ok(())
+}
+
+fn unknown_case(name: &str) -> ConfigError {
+    ConfigError::Argument {
+        what: "unknown validation case".into(),
+        value: name.to_string(),
+        expected: format!("one of: {}", cases().join(", ")),
+    }
 }
 
 /// The case's scenario settings: the user's, then the case's `own` (which win).
@@ -229,10 +232,7 @@ pub fn run_case(name: &str, options: &Options) -> anyhow::Result<Vec<Row>> {
         "fluid-variance" => fluid_variance::run(options)?,
         "diffusion" => diffusion::run(options)?,
         "thermal-flux" => thermal_flux::run(options)?,
-        other => anyhow::bail!(
-            "unknown validation case `{other}`; cases: {}",
-            cases().join(", ")
-        ),
+        other => return Err(unknown_case(other).into()),
     })
 }
 

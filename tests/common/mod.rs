@@ -5,8 +5,9 @@ use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-/// A test's scratch directory: removed when the test ends, kept (and named on stderr) when
-/// it fails, for a look at what the run left.
+/// A test's scratch directory: removed when it goes out of scope, kept (and named on
+/// stderr) when that happens in a failing test, for a look at what the run left. A helper
+/// that makes its own and returns only numbers removes it on return.
 pub struct ScratchDir(PathBuf);
 
 impl Drop for ScratchDir {
@@ -38,8 +39,9 @@ impl AsRef<OsStr> for ScratchDir {
     }
 }
 
-/// An empty scratch directory for one test (what an earlier run left there is removed),
-/// not yet created.
+/// An empty scratch directory for one test, not yet created. Its name carries the process
+/// id, so a directory kept by a failed run stays until removed by hand (or until the id
+/// comes round again).
 pub fn fresh_dir(tag: &str) -> ScratchDir {
     let dir = std::env::temp_dir().join(format!("foulsim-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
