@@ -11,7 +11,7 @@ use foulsim::validation;
 #[derive(Parser)]
 #[command(
     name = "foulsim",
-    version,
+    version = foulsim::output::provenance::BUILD.trim_start_matches("foulsim "),
     about = "Particle-resolved simulation of fouling and backwash in dead-end microfiltration"
 )]
 struct Cli {

@@ -132,6 +132,11 @@ impl DepositChange {
 #[serde(default)]
 pub struct Summary {
     pub scenario: String,
+    /// The builds that stepped the run, oldest first: "started by foulsim 0.1.0 (commit)",
+    /// then one "resumed at t = … µs by …" per resume (`scenario.toml`'s stamps; empty for
+    /// a run written before they were).
+    #[serde(default)]
+    pub made_by: Vec<String>,
     /// Clean steady flux J0, m/s: a clean run's first stage at the last moment it was
     /// steady; with particles, a clean pre-run of the same membrane and grid.
     pub j0: f64,
@@ -243,6 +248,8 @@ impl Summary {
 /// and draws the plots.
 pub fn finish(dir: &Path, mut summary: Summary) -> anyhow::Result<Summary> {
     let scenario = read_scenario(dir)?;
+    summary.made_by =
+        crate::output::provenance::stamps(&std::fs::read_to_string(dir.join("scenario.toml"))?);
     let rows = timeseries::read(&dir.join("timeseries.csv"))?;
     // The whole |D| Lx drops across the membrane and its deposit (DESIGN.md §2).
     let tmp0 = scenario.drive.pressure_gradient.abs() * scenario.domain.length[0];

@@ -264,6 +264,32 @@ fn a_finished_run_carried_on_with_until_repeats_the_longer_run() {
         (scenario.stage[0].duration - 0.16e-6).abs() < 1e-15,
         "{toml}"
     );
+    // It names the build that started the run and the one that resumed it, as
+    // summary.json's `made_by` does; one build, so no note of a change of build.
+    let build = foulsim::output::provenance::BUILD;
+    let made = [
+        format!("started by {build}"),
+        format!("resumed at t = 0.1040 µs by {build}"),
+    ];
+    assert_eq!(foulsim::output::provenance::stamps(&toml), made, "{toml}");
+    assert_eq!(report(&carried)["made_by"], serde_json::json!(made));
+    assert!(!log.contains("last stepped by"), "{log}");
+    // A resume by another build is noted, and stamped after the others.
+    let other = "resumed at t = 0.1040 µs by foulsim 0.0.1 (elsewhere)";
+    let body: String = toml.lines().skip(2).map(|l| format!("{l}\n")).collect();
+    let restamped = foulsim::output::provenance::stamped(&[made[0].clone(), other.into()], &body);
+    std::fs::write(carried.join("scenario.toml"), restamped).unwrap();
+    let r = resume("0.17e-6");
+    let log = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{log}");
+    assert!(
+        log.contains("last stepped by foulsim 0.0.1 (elsewhere)"),
+        "{log}"
+    );
+    let toml = std::fs::read_to_string(carried.join("scenario.toml")).unwrap();
+    let stamps = foulsim::output::provenance::stamps(&toml);
+    assert_eq!(stamps.len(), 3, "{toml}");
+    assert!(stamps[2].starts_with("resumed at t = 0.1600 µs"), "{toml}");
 }
 
 /// `resume --existence-times`: a profile added on resume is the one a run started with

@@ -28,7 +28,7 @@ use crate::grid::{Grid, Location};
 use crate::model::Model;
 use crate::operators::{relative_divergence, Velocity};
 use crate::output::timeseries::{self, Row};
-use crate::output::{fields, particles as particle_out, vtk};
+use crate::output::{fields, particles as particle_out, provenance, vtk};
 use checkpoint::Checkpoint;
 use progress::Progress;
 
@@ -190,7 +190,10 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
     for stale in [checkpoint::FILE, "summary.json", "existence.csv"] {
         let _ = std::fs::remove_file(out.join(stale));
     }
-    std::fs::write(out.join("scenario.toml"), setup.scenario.to_toml())?;
+    std::fs::write(
+        out.join("scenario.toml"),
+        provenance::stamped(&[provenance::started()], &setup.scenario.to_toml()),
+    )?;
     let initial = particles.len();
     let model = Model::with_particles(setup, particles);
     describe(&model);
@@ -284,9 +287,24 @@ pub fn resume(dir: &Path, until: Option<f64>, existence_times: &[f64]) -> anyhow
     )?;
     let added = with_existence_times(&mut s, existence_times, Some(c.time))?;
     s.check_memory()?;
-    if until.is_some() || !added.is_empty() {
-        std::fs::write(dir.join("scenario.toml"), s.to_toml())?;
+    // scenario.toml: the run as it now is (lengthened, more profile times), its stamps
+    // with this resume's added.
+    let toml_path = dir.join("scenario.toml");
+    let mut made = std::fs::read_to_string(&toml_path)
+        .map(|t| provenance::stamps(&t))
+        .unwrap_or_default();
+    if let Some(last) = made.last() {
+        let by = provenance::build_of(last);
+        if by != provenance::BUILD {
+            eprintln!(
+                "note: the run was last stepped by {by}, and this is {}: the continuation \
+                 repeats an unbroken run bit for bit only within one build",
+                provenance::BUILD
+            );
+        }
     }
+    made.push(provenance::resumed(c.time));
+    std::fs::write(&toml_path, provenance::stamped(&made, &s.to_toml()))?;
     let setup = Setup::new(s);
     let particles = c
         .particles
@@ -430,6 +448,7 @@ fn ending_at(mut s: Scenario, until: Option<f64>, from: f64) -> anyhow::Result<S
 }
 
 fn describe(model: &Model) {
+    println!("build            {}", provenance::BUILD);
     println!("{}", model.setup.describe(model.porosity()));
     if let Some(c) = &model.coupling {
         if c.system.particles.is_empty() {
