@@ -273,8 +273,8 @@ fn a_finished_run_carried_on_with_until_repeats_the_longer_run() {
     ];
     assert_eq!(foulsim::output::provenance::stamps(&toml), made, "{toml}");
     assert_eq!(report(&carried)["made_by"], serde_json::json!(made));
-    assert!(!log.contains("last stepped by"), "{log}");
-    // A resume by another build is noted, and stamped after the others.
+    assert!(!log.contains("written by"), "{log}");
+    // A checkpoint written by another build is noted, and the resume stamped after it.
     let other = "resumed at t = 0.1040 µs by foulsim 0.0.1 (elsewhere)";
     let body: String = toml.lines().skip(2).map(|l| format!("{l}\n")).collect();
     let restamped = foulsim::output::provenance::stamped(&[made[0].clone(), other.into()], &body);
@@ -283,7 +283,7 @@ fn a_finished_run_carried_on_with_until_repeats_the_longer_run() {
     let log = String::from_utf8_lossy(&r.stderr);
     assert!(r.status.success(), "{log}");
     assert!(
-        log.contains("last stepped by foulsim 0.0.1 (elsewhere)"),
+        log.contains("written by foulsim 0.0.1 (elsewhere)"),
         "{log}"
     );
     let toml = std::fs::read_to_string(carried.join("scenario.toml")).unwrap();

@@ -20,11 +20,6 @@ pub fn started() -> String {
     format!("started by {BUILD}")
 }
 
-/// The stamp of a resume from a checkpoint at time `t`, s.
-pub fn resumed(t: f64) -> String {
-    format!("resumed at t = {:.4} µs by {BUILD}", t * 1e6)
-}
-
 /// The stamps at the head of a `scenario.toml`'s text, oldest first (none in a file
 /// written before stamps were).
 pub fn stamps(text: &str) -> Vec<String> {
@@ -46,6 +41,51 @@ pub fn build_of(stamp: &str) -> &str {
     stamp.rsplit(" by ").next().unwrap_or(stamp)
 }
 
+/// The time of a resume's stamp, µs as written; `None` for another stamp.
+fn resumed_at(stamp: &str) -> Option<f64> {
+    stamp
+        .strip_prefix("resumed at t = ")?
+        .split(" µs")
+        .next()?
+        .parse()
+        .ok()
+}
+
+/// The stamps of a run resumed by `build` from its checkpoint at `t` (s), and a note for
+/// the user. A resume stamped at or after the checkpoint's time is dropped first: its
+/// steps are cut back and done again now, so the checkpoint's own writer is the last stamp
+/// left. The note says when that writer is another build, or when this build cannot tell
+/// (uncommitted changes, or made outside git).
+pub fn on_resume(mut stamps: Vec<String>, t: f64, build: &str) -> (Vec<String>, Option<String>) {
+    // Written to 1e-4 µs: a stamp within half of that of t is this checkpoint's time.
+    let t_us = t * 1e6 - 0.5e-4;
+    while stamps
+        .last()
+        .and_then(|s| resumed_at(s))
+        .is_some_and(|at| at >= t_us)
+    {
+        stamps.pop();
+    }
+    let note = stamps.last().map(|s| build_of(s)).and_then(|by| {
+        if by != build {
+            Some(format!(
+                "the run's checkpoint was written by {by}, and this is {build}: the \
+                 continuation repeats an unbroken run bit for bit only within one build"
+            ))
+        } else if build.contains("+changes") || build.contains("(unknown)") {
+            Some(format!(
+                "this build ({build}) is not a commit, so whether it is the build that wrote \
+                 the checkpoint cannot be told: the continuation repeats an unbroken run bit \
+                 for bit only within one build"
+            ))
+        } else {
+            None
+        }
+    });
+    stamps.push(format!("resumed at t = {:.4} µs by {build}", t * 1e6));
+    (stamps, note)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -53,7 +93,7 @@ mod tests {
     #[test]
     fn stamps_round_trip_and_leave_the_scenario_as_it_was() {
         let toml = "name = \"demo\"\n\n[domain]\nlength = [1.0, 2.0, 3.0]\n";
-        let made = [started(), resumed(6e-6)];
+        let (made, _) = on_resume(vec![started()], 6e-6, BUILD);
         let text = stamped(&made, toml);
         assert_eq!(stamps(&text), made);
         assert!(text.ends_with(toml));
@@ -64,5 +104,31 @@ mod tests {
         assert!(stamps(toml).is_empty());
         let parsed: toml::Table = text.parse().unwrap();
         assert_eq!(parsed["name"].as_str(), Some("demo"));
+    }
+
+    /// A resume names the checkpoint's writer: a later resume whose steps are cut back
+    /// (it stopped before its first checkpoint) is dropped from the stamps, not compared.
+    #[test]
+    fn a_resume_compares_with_the_build_that_wrote_the_checkpoint() {
+        let (a, b) = ("foulsim 1 (a)", "foulsim 1 (b)");
+        let start = format!("started by {a}");
+        // b resumed at 6 µs and died before a checkpoint; a resumes from 6 µs again.
+        let made = vec![start.clone(), format!("resumed at t = 6.0000 µs by {b}")];
+        let (made, note) = on_resume(made, 6e-6, a);
+        assert_eq!(
+            made,
+            [start.clone(), format!("resumed at t = 6.0000 µs by {a}")]
+        );
+        assert_eq!(note, None);
+        // b resumes from a later checkpoint, written by a: noted.
+        let (made, note) = on_resume(made, 7e-6, b);
+        assert_eq!(made.len(), 3);
+        assert!(note
+            .unwrap()
+            .contains(&format!("written by {a}, and this is {b}")));
+        // An edited build cannot tell, even against its own stamp.
+        let edited = "foulsim 1 (a+changes)";
+        let (_, note) = on_resume(vec![format!("started by {edited}")], 1e-6, edited);
+        assert!(note.unwrap().contains("is not a commit"));
     }
 }

@@ -290,20 +290,13 @@ pub fn resume(dir: &Path, until: Option<f64>, existence_times: &[f64]) -> anyhow
     // scenario.toml: the run as it now is (lengthened, more profile times), its stamps
     // with this resume's added.
     let toml_path = dir.join("scenario.toml");
-    let mut made = std::fs::read_to_string(&toml_path)
+    let made = std::fs::read_to_string(&toml_path)
         .map(|t| provenance::stamps(&t))
         .unwrap_or_default();
-    if let Some(last) = made.last() {
-        let by = provenance::build_of(last);
-        if by != provenance::BUILD {
-            eprintln!(
-                "note: the run was last stepped by {by}, and this is {}: the continuation \
-                 repeats an unbroken run bit for bit only within one build",
-                provenance::BUILD
-            );
-        }
+    let (made, note) = provenance::on_resume(made, c.time, provenance::BUILD);
+    if let Some(note) = note {
+        eprintln!("note: {note}");
     }
-    made.push(provenance::resumed(c.time));
     std::fs::write(&toml_path, provenance::stamped(&made, &s.to_toml()))?;
     let setup = Setup::new(s);
     let particles = c
