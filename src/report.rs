@@ -135,7 +135,6 @@ pub struct Summary {
     /// The builds that stepped the run, oldest first: "started by foulsim 0.1.0 (commit)",
     /// then one "resumed at t = … µs by …" per resume (`scenario.toml`'s stamps; empty for
     /// a run written before they were).
-    #[serde(default)]
     pub made_by: Vec<String>,
     /// Clean steady flux J0, m/s: a clean run's first stage at the last moment it was
     /// steady; with particles, a clean pre-run of the same membrane and grid.
@@ -247,9 +246,8 @@ impl Summary {
 /// Fills `summary`'s stage analysis and counts from `dir`'s files, writes `summary.json`
 /// and draws the plots.
 pub fn finish(dir: &Path, mut summary: Summary) -> anyhow::Result<Summary> {
-    let scenario = read_scenario(dir)?;
-    summary.made_by =
-        crate::output::provenance::stamps(&std::fs::read_to_string(dir.join("scenario.toml"))?);
+    let (scenario, text) = read_scenario_and_text(dir)?;
+    summary.made_by = crate::output::provenance::stamps(&text);
     let rows = timeseries::read(&dir.join("timeseries.csv"))?;
     // The whole |D| Lx drops across the membrane and its deposit (DESIGN.md §2).
     let tmp0 = scenario.drive.pressure_gradient.abs() * scenario.domain.length[0];
@@ -422,17 +420,23 @@ fn unfinished_summary(dir: &Path, c: &Checkpoint) -> anyhow::Result<Summary> {
 /// The run's scenario.toml. One that a later version's checks refuse is reported as it
 /// was written, with a note: the run it describes exists.
 fn read_scenario(dir: &Path) -> anyhow::Result<Scenario> {
+    Ok(read_scenario_and_text(dir)?.0)
+}
+
+/// The same, with the file's text (its build stamps).
+fn read_scenario_and_text(dir: &Path) -> anyhow::Result<(Scenario, String)> {
     let path = dir.join("scenario.toml");
     let text = std::fs::read_to_string(&path)
         .with_context(|| format!("{}: not a run's output directory", path.display()))?;
     let name = path.display().to_string();
-    match parse_named_scenario(&name, &text, &[]) {
+    let scenario = match parse_named_scenario(&name, &text, &[]) {
         Err(e @ ConfigError::Value { .. }) => {
             eprintln!("note: {e}; reporting the run as it was written");
-            Ok(read_unchecked(&name, &text)?)
+            read_unchecked(&name, &text)?
         }
-        other => Ok(other?),
-    }
+        other => other?,
+    };
+    Ok((scenario, text))
 }
 
 /// (t, stage, Rt, smoothed Rt'', its standard error): a row of `rt_curvature.csv`.
