@@ -21,7 +21,7 @@ use crate::diagnostics::crossing::{
     common_grid, crossings, interpolate, moving_mean, on_grid, pointwise_mean, Crossing,
 };
 use crate::output::plot::{line_plot, Series};
-use crate::output::timeseries;
+use crate::output::{provenance, timeseries};
 
 /// One run's smoothed flux in one stage, against the time since the stage began and
 /// against the permeate volume per area filtered since then.
@@ -33,6 +33,8 @@ pub struct RunCurve {
     /// (V in m, J in m/s) at the same points; `Err` says where V stops growing (a
     /// backwash, or a pore closed so far that the noise reverses the flux).
     pub volume: Result<Vec<(f64, f64)>, String>,
+    /// The builds that made the run (its `scenario.toml`'s stamps; empty without one).
+    pub made_by: Vec<String>,
 }
 
 /// What `compare` was asked.
@@ -66,10 +68,14 @@ pub struct PairCrossings {
 
 #[derive(Debug, Clone, Serialize)]
 pub struct CompareSummary {
+    /// The build that made this comparison.
+    pub build: String,
     pub stage: Option<String>,
     pub window: f64,
     pub labels: [String; 2],
     pub runs: [Vec<String>; 2],
+    /// Each run's builds, in the order of `runs` (as its `summary.json`'s `made_by`).
+    pub runs_made_by: [Vec<Vec<String>>; 2],
     pub time: Comparison,
     /// `None` where a run's V does not grow in the stage, or the runs share no range.
     pub volume: Option<Comparison>,
@@ -138,6 +144,7 @@ pub fn run_curve(dir: &Path, stage: Option<&str>, window: f64) -> anyhow::Result
         dir: dir.to_path_buf(),
         time,
         volume,
+        made_by: provenance::stamps_of_run(dir),
     })
 }
 
@@ -181,10 +188,12 @@ pub fn compare(
     };
     Ok((
         CompareSummary {
+            build: provenance::BUILD.to_string(),
             stage: opts.stage.clone(),
             window: opts.window,
             labels: opts.labels.clone(),
             runs: [names(a), names(b)],
+            runs_made_by: [a, b].map(|g| g.iter().map(|r| r.made_by.clone()).collect()),
             time,
             volume,
             volume_not_compared,
@@ -300,11 +309,7 @@ pub fn write(out: &Path, summary: &CompareSummary, grids: &[Grids; 2]) -> anyhow
         let labels: Vec<Vec<String>> = (0..2)
             .map(|g| {
                 (0..grids.runs[g].len())
-                    .map(|k| {
-                        let dir = Path::new(&summary.runs[g][k]);
-                        let name = dir.file_name().map_or(dir.as_os_str(), |n| n);
-                        format!("{} {}", summary.labels[g], name.to_string_lossy())
-                    })
+                    .map(|k| run_label(&summary.labels[g], Path::new(&summary.runs[g][k])))
                     .collect()
             })
             .collect();
@@ -341,6 +346,20 @@ pub fn write(out: &Path, summary: &CompareSummary, grids: &[Grids; 2]) -> anyhow
     Ok(())
 }
 
+/// A run's name in the plots' legends: its directory's name, after its group's label
+/// unless the name already holds it ("3d_s1", not "3d 3d_s1").
+fn run_label(group: &str, dir: &Path) -> String {
+    let name = dir
+        .file_name()
+        .map_or(dir.as_os_str(), |n| n)
+        .to_string_lossy();
+    if name.contains(group) {
+        name.into_owned()
+    } else {
+        format!("{group} {name}")
+    }
+}
+
 /// The printed account: both means at each whole µs, then the crossings.
 pub fn describe(summary: &CompareSummary, grids: &[Grids; 2]) -> String {
     let [la, lb] = &summary.labels;
@@ -351,6 +370,23 @@ pub fn describe(summary: &CompareSummary, grids: &[Grids; 2]) -> String {
             summary.labels[g],
             summary.runs[g].len(),
             summary.runs[g].join(", ")
+        );
+    }
+    // Builds differ in their physics as the code changes: runs of several are named.
+    let mut builds: Vec<&str> = summary
+        .runs_made_by
+        .iter()
+        .flatten()
+        .flatten()
+        .map(|stamp| provenance::build_of(stamp))
+        .collect();
+    builds.sort_unstable();
+    builds.dedup();
+    if builds.len() > 1 {
+        s += &format!(
+            "note: the runs were made by {} builds: {}\n",
+            builds.len(),
+            builds.join(", ")
         );
     }
     s += &format!(
@@ -434,4 +470,17 @@ pub fn describe(summary: &CompareSummary, grids: &[Grids; 2]) -> String {
         s += &format!("  {} × {}: {}\n", p.a, p.b, list(&p.crossings, "µs", 1e6));
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_run_is_labelled_by_its_directory_with_the_group_only_where_it_is_missing() {
+        assert_eq!(run_label("3d", Path::new("/runs/3d_s1")), "3d_s1");
+        assert_eq!(run_label("3d", Path::new("/runs/seed1")), "3d seed1");
+        assert_eq!(run_label("2.5d", Path::new("d9_2.5d_s2")), "d9_2.5d_s2");
+        assert_eq!(run_label("2.5d", Path::new("dm2.5_s2")), "2.5d dm2.5_s2");
+    }
 }

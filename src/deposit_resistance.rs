@@ -28,7 +28,7 @@ use crate::config::parse_named_scenario;
 use crate::config::setup::Setup;
 use crate::diagnostics::regions::{regions, Region};
 use crate::model::Model;
-use crate::output::timeseries;
+use crate::output::{provenance, timeseries};
 use crate::particles::system::Motion;
 use crate::particles::Particle;
 use crate::simulation::checkpoint::Checkpoint;
@@ -77,7 +77,12 @@ pub struct Extrapolated {
 
 #[derive(Debug, Clone, Serialize)]
 pub struct DepositResistance {
+    /// The build that made this measurement.
+    pub build: String,
     pub run: String,
+    /// The builds that made the run (its `scenario.toml`'s stamps, as its `summary.json`'s
+    /// `made_by`).
+    pub run_made_by: Vec<String>,
     /// The checkpoint's time, s, and the particles held.
     pub time: f64,
     pub particles: usize,
@@ -186,7 +191,9 @@ pub fn measure(
             .map(|(value, order)| Extrapolated { value, order })
     };
     Ok(DepositResistance {
+        build: provenance::BUILD.to_string(),
         run: dir.display().to_string(),
+        run_made_by: provenance::stamps_of_run(dir),
         time: c.time,
         particles: held.len(),
         suspended_left_out: total - held.len(),

@@ -190,3 +190,37 @@ fn a_directory_without_a_run_is_named_in_the_error() {
         "{err}"
     );
 }
+
+#[test]
+fn compare_json_names_the_builds_of_its_runs_and_the_printout_notes_several() {
+    let root = fresh_dir("compare-builds");
+    let stamp = |c: &str| format!("started by foulsim 0.1.0 ({c})");
+    let (text, json) = compare_four(
+        &root,
+        |dir, k| {
+            linear_run(dir, [0.9, 1.1, 0.5, 0.7][k], [1e5, 1e5, 0.0, 0.0][k]);
+            // a1 and a2 by one build, b1 by another, b2 written before stamps were.
+            let made = [Some("aaa"), Some("aaa"), Some("bbb"), None][k];
+            if let Some(c) = made {
+                let toml = format!("# made: {}\nname = \"x\"\n", stamp(c));
+                std::fs::write(dir.join("scenario.toml"), toml).unwrap();
+            }
+        },
+        &[],
+    );
+    assert!(
+        json["build"].as_str().unwrap().starts_with("foulsim "),
+        "{json}"
+    );
+    let made = &json["runs_made_by"];
+    assert_eq!(made[0][0], serde_json::json!([stamp("aaa")]));
+    assert_eq!(made[0][1], serde_json::json!([stamp("aaa")]));
+    assert_eq!(made[1][0], serde_json::json!([stamp("bbb")]));
+    assert_eq!(made[1][1], serde_json::json!([]));
+    assert!(
+        text.contains(
+            "note: the runs were made by 2 builds: foulsim 0.1.0 (aaa), foulsim 0.1.0 (bbb)"
+        ),
+        "{text}"
+    );
+}

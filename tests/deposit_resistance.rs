@@ -55,8 +55,9 @@ existence_times = []
     )
 }
 
-/// The held block's deposit resistance Rd, 1/m, by `foulsim deposit-resistance`.
-fn block_resistance(layers: usize) -> f64 {
+/// The held block's deposit resistance Rd, 1/m, by `foulsim deposit-resistance`, and the
+/// scratch directory, kept to the test's end (and after it, if the test fails).
+fn block_resistance(layers: usize) -> (f64, common::ScratchDir) {
     let dir = common::fresh_dir(&format!("held-block-{layers}"));
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("held-block.toml");
@@ -80,6 +81,13 @@ fn block_resistance(layers: usize) -> f64 {
     )
     .unwrap();
     assert_eq!(json["particles"], 9 * layers);
+    // The measurement names its build and the run's (the run's scenario.toml's stamps).
+    let build = json["build"].as_str().unwrap();
+    assert!(build.starts_with("foulsim "), "{build}");
+    assert_eq!(
+        json["run_made_by"],
+        serde_json::json!([format!("started by {build}")])
+    );
     // Without --with-suspended only deposited particles are held: the block in the open
     // feed is none, and the command says so before any work.
     let err = common::foulsim_fails(
@@ -89,7 +97,7 @@ fn block_resistance(layers: usize) -> f64 {
     assert!(err.contains("no deposited particles"), "{err}");
     let row = &json["resolutions"][0];
     assert_eq!(row["deposit_steady"], true);
-    row["deposit_resistance"].as_f64().unwrap()
+    (row["deposit_resistance"].as_f64().unwrap(), dir)
 }
 
 /// A held block's resistance grows as its thickness (Darcy), and three layers added to a
@@ -98,7 +106,7 @@ fn block_resistance(layers: usize) -> f64 {
 /// the validated drag gives it.
 #[test]
 fn three_held_layers_resist_as_darcy_and_the_periodic_array_say() {
-    let (r3, r6) = (block_resistance(3), block_resistance(6));
+    let ((r3, _kept3), (r6, _kept6)) = (block_resistance(3), block_resistance(6));
     // The same array in the periodic box: K = F/(6πμaU).
     let k = lattice_drag(CPD, SPACING, 3, &[]).unwrap();
     assert!(k.settled);

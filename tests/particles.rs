@@ -103,7 +103,6 @@ fn dlvo_command_writes_csv_png_and_json() {
     );
     let png = std::fs::read(dir.join("dlvo.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// `numerics.tangential_lubrication`: a sphere sliding along the feed face at a 2 nm gap

@@ -408,5 +408,4 @@ fn unstable_run_says_what_where_when_and_keeps_its_checkpoint() {
     }
     assert!(dir.join("checkpoint").exists());
     assert!(!dir.join("summary.json").exists());
-    let _ = std::fs::remove_dir_all(&dir);
 }

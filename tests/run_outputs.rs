@@ -85,7 +85,6 @@ fn run_writes_scenario_timeseries_summary_and_vtk() {
         "{} bytes",
         vti.len()
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -136,7 +135,6 @@ fn run_with_particles_writes_their_outputs() {
     assert!(pvd.contains("particles_000000.vtp"));
     let vtp = std::fs::read_to_string(dir.join("snapshots/particles_000000.vtp")).unwrap();
     assert!(vtp.contains("NumberOfPoints=\"2\"") && vtp.contains("Name=\"radius\""));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The clean pre-run measures the flow into the solid feed face: next to nothing with the
@@ -145,7 +143,8 @@ fn run_with_particles_writes_their_outputs() {
 /// and only the second is printed as a note.
 #[test]
 fn the_papers_pressure_scheme_makes_the_feed_face_draw_fluid() {
-    let inflow = |scheme: &str| -> (f64, bool) {
+    // Each run's directory is kept to the test's end, and after it if the test fails.
+    let inflow = |scheme: &str| -> (f64, bool, common::ScratchDir) {
         let dir = common::fresh_dir(&format!("face-{scheme}"));
         let set = format!("numerics.pressure_scheme={scheme}");
         let mut args = common::TWO_PARTICLE_RUN.to_vec();
@@ -156,17 +155,17 @@ fn the_papers_pressure_scheme_makes_the_feed_face_draw_fluid() {
         let summary: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap())
                 .unwrap();
-        let _ = std::fs::remove_dir_all(&dir);
         (
             summary["face_inflow"]
                 .as_f64()
                 .expect("face_inflow measured"),
             noted,
+            dir,
         )
     };
-    let (default, noted) = inflow("incremental");
+    let (default, noted, _kept) = inflow("incremental");
     assert!(default.abs() < 0.01 && !noted, "default scheme: {default}");
-    let (paper, noted) = inflow("paper");
+    let (paper, noted, _kept) = inflow("paper");
     assert!(paper > 0.1 && noted, "paper's scheme: {paper}");
 }
 
@@ -175,7 +174,7 @@ fn the_papers_pressure_scheme_makes_the_feed_face_draw_fluid() {
 /// and its Re_p (of the interval-mean velocity) is within 10 % of the noiseless one.
 #[test]
 fn noisy_run_takes_j0_as_a_mean() {
-    let summary = |sets: &[&str], name: &str| -> serde_json::Value {
+    let summary = |sets: &[&str], name: &str| -> (serde_json::Value, common::ScratchDir) {
         let dir = common::fresh_dir(name);
         let mut args = vec![
             "run",
@@ -189,10 +188,12 @@ fn noisy_run_takes_j0_as_a_mean() {
             args.extend(["--set", s]);
         }
         common::foulsim_ok(&args, &dir);
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+        let json =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap());
+        (json.unwrap(), dir)
     };
-    let plain = summary(&[], "run_plain");
-    let noisy = summary(&["fluid.thermal_fluctuations=true"], "run_noisy");
+    let (plain, _kept_plain) = summary(&[], "run_plain");
+    let (noisy, _kept_noisy) = summary(&["fluid.thermal_fluctuations=true"], "run_noisy");
     assert_eq!(noisy["steady"], true, "{noisy}");
     assert!(noisy["steady_criterion"]
         .as_str()
@@ -311,7 +312,6 @@ fn report_redraws_plots_and_summary_from_the_files() {
     };
     let frames = std::fs::read_to_string(dir.join("particles.csv")).unwrap();
     assert_eq!(times(&areas), times(&frames));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// `validate` refuses, before any work, what it could not run: an unknown case, `--set` on

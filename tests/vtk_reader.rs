@@ -66,5 +66,4 @@ fn run_outputs_load_in_vtk() {
         "{text}\n{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }

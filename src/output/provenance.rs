@@ -29,6 +29,14 @@ pub fn stamps(text: &str) -> Vec<String> {
         .collect()
 }
 
+/// The stamps of the run in `dir` (its `scenario.toml`'s), for a file computed from the
+/// run (`compare.json`, `deposit_resistance.json`); none where the file is missing.
+pub fn stamps_of_run(dir: &std::path::Path) -> Vec<String> {
+    std::fs::read_to_string(dir.join("scenario.toml"))
+        .map(|t| stamps(&t))
+        .unwrap_or_default()
+}
+
 /// A `scenario.toml`'s text: its stamps, then the scenario.
 pub fn stamped(stamps: &[String], toml: &str) -> String {
     let mut text: String = stamps.iter().map(|s| format!("{MARK}{s}\n")).collect();

@@ -290,9 +290,7 @@ pub fn resume(dir: &Path, until: Option<f64>, existence_times: &[f64]) -> anyhow
     // scenario.toml: the run as it now is (lengthened, more profile times), its stamps
     // with this resume's added.
     let toml_path = dir.join("scenario.toml");
-    let made = std::fs::read_to_string(&toml_path)
-        .map(|t| provenance::stamps(&t))
-        .unwrap_or_default();
+    let made = provenance::stamps_of_run(dir);
     let (made, note) = provenance::on_resume(made, c.time, provenance::BUILD);
     if let Some(note) = note {
         eprintln!("note: {note}");

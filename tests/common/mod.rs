@@ -7,7 +7,7 @@ use std::process::{Command, Output};
 
 /// A test's scratch directory: removed when it goes out of scope, kept (and named on
 /// stderr) when that happens in a failing test, for a look at what the run left. A helper
-/// that makes its own and returns only numbers removes it on return.
+/// that makes its own returns it with its numbers, so that it lives to the test's end.
 pub struct ScratchDir(PathBuf);
 
 impl Drop for ScratchDir {
