@@ -1,7 +1,9 @@
 //! Stamps the build with the git commit it was made from (`FOULSIM_COMMIT`), so that a
 //! run's outputs can name the code that made them: the short hash, "+changes" when the
 //! code (src, scenarios, assets, the manifest, this script) differs from it, "unknown"
-//! outside a git checkout.
+//! outside a git checkout. Where the last commit that changed the code is an earlier one
+//! (those after it changed docs or tests only), it follows as "; code from <hash>": two
+//! builds with the same code step a run alike.
 
 use std::path::Path;
 use std::process::Command;
@@ -34,10 +36,14 @@ fn main() {
     let mut status = vec!["status", "--porcelain", "--untracked-files=normal", "--"];
     status.extend(CODE);
     let changed = git(&status).is_some_and(|s| !s.is_empty());
-    let stamp = match commit {
-        Some(c) if changed => format!("{c}+changes"),
-        Some(c) => c,
-        None => "unknown".to_string(),
+    let mut log = vec!["log", "-1", "--abbrev=12", "--format=%h", "--"];
+    log.extend(CODE);
+    let code = git(&log).filter(|c| !c.is_empty());
+    let stamp = match (commit, code) {
+        (Some(c), _) if changed => format!("{c}+changes"),
+        (Some(c), Some(k)) if k != c => format!("{c}; code from {k}"),
+        (Some(c), _) => c,
+        (None, _) => "unknown".to_string(),
     };
     println!("cargo:rustc-env=FOULSIM_COMMIT={stamp}");
     for path in CODE {

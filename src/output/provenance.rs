@@ -3,7 +3,8 @@
 //! `summary.json` lists them as `made_by`. A resume by another build is noted: a stopped
 //! and resumed run repeats an unbroken one bit for bit only within one build.
 
-/// This build: the crate's version and the commit it was made from (see build.rs).
+/// This build: the crate's version and the commit it was made from, with the last commit
+/// that changed the code where that is an earlier one (see build.rs).
 pub const BUILD: &str = concat!(
     "foulsim ",
     env!("CARGO_PKG_VERSION"),
@@ -49,6 +50,15 @@ pub fn build_of(stamp: &str) -> &str {
     stamp.rsplit(" by ").next().unwrap_or(stamp)
 }
 
+/// The code a build was made from: the commit that last changed it ("… (c; code from k)"
+/// names k, "… (c)" c), so that builds apart by docs or tests alone are one.
+fn code_of(build: &str) -> &str {
+    let inside = build
+        .rsplit_once(" (")
+        .map_or(build, |(_, r)| r.trim_end_matches(')'));
+    inside.rsplit("; code from ").next().unwrap_or(inside)
+}
+
 /// The time of a resume's stamp, µs as written; `None` for another stamp.
 fn resumed_at(stamp: &str) -> Option<f64> {
     stamp
@@ -62,8 +72,8 @@ fn resumed_at(stamp: &str) -> Option<f64> {
 /// The stamps of a run resumed by `build` from its checkpoint at `t` (s), and a note for
 /// the user. A resume stamped at or after the checkpoint's time is dropped first: its
 /// steps are cut back and done again now, so the checkpoint's own writer is the last stamp
-/// left. The note says when that writer is another build, or when this build cannot tell
-/// (uncommitted changes, or made outside git).
+/// left. The note says when that writer is a build of other code, or when this build cannot
+/// tell (uncommitted changes, or made outside git).
 pub fn on_resume(mut stamps: Vec<String>, t: f64, build: &str) -> (Vec<String>, Option<String>) {
     // Written to 1e-4 µs: a stamp within half of that of t is this checkpoint's time.
     let t_us = t * 1e6 - 0.5e-4;
@@ -75,7 +85,7 @@ pub fn on_resume(mut stamps: Vec<String>, t: f64, build: &str) -> (Vec<String>, 
         stamps.pop();
     }
     let note = stamps.last().map(|s| build_of(s)).and_then(|by| {
-        if by != build {
+        if code_of(by) != code_of(build) {
             Some(format!(
                 "the run's checkpoint was written by {by}, and this is {build}: the \
                  continuation repeats an unbroken run bit for bit only within one build"
@@ -134,6 +144,19 @@ mod tests {
         assert!(note
             .unwrap()
             .contains(&format!("written by {a}, and this is {b}")));
+        // A build apart by docs or tests alone has the same code: not noted; one whose
+        // code is another's is, whichever way the stamps are written.
+        let (docs, later) = ("foulsim 1 (d; code from a)", "foulsim 1 (e; code from d)");
+        assert_eq!(code_of(docs), "a");
+        assert_eq!(code_of(a), "a");
+        let (_, note) = on_resume(vec![format!("started by {a}")], 1e-6, docs);
+        assert_eq!(note, None);
+        let (_, note) = on_resume(vec![format!("started by {docs}")], 1e-6, a);
+        assert_eq!(note, None);
+        let (_, note) = on_resume(vec![format!("started by {docs}")], 1e-6, later);
+        assert!(note
+            .unwrap()
+            .contains(&format!("written by {docs}, and this is {later}")));
         // An edited build cannot tell, even against its own stamp.
         let edited = "foulsim 1 (a+changes)";
         let (_, note) = on_resume(vec![format!("started by {edited}")], 1e-6, edited);
