@@ -2,8 +2,9 @@
 //! run's outputs can name the code that made them: the short hash, "+changes" when the
 //! code (src, scenarios, assets, the manifest, this script) differs from it, "unknown"
 //! outside a git checkout. Where the last commit that changed the code is an earlier one
-//! (those after it changed docs or tests only), it follows as "; code from <hash>": two
-//! builds with the same code step a run alike.
+//! (those after it changed only files outside it: docs, tests, benches, CI), it follows
+//! as "; code from <hash>": builds of the same code, by the same compiler and profile,
+//! step a run alike. A shallow clone cannot see that commit, so it stamps the commit alone.
 
 use std::path::Path;
 use std::process::Command;
@@ -36,9 +37,13 @@ fn main() {
     let mut status = vec!["status", "--porcelain", "--untracked-files=normal", "--"];
     status.extend(CODE);
     let changed = git(&status).is_some_and(|s| !s.is_empty());
-    let mut log = vec!["log", "-1", "--abbrev=12", "--format=%h", "--"];
-    log.extend(CODE);
-    let code = git(&log).filter(|c| !c.is_empty());
+    // Plumbing (rev-list, not log): no user setting such as log.showSignature prints into it.
+    let mut last = vec!["rev-list", "-1", "HEAD", "--"];
+    last.extend(CODE);
+    let shallow = git(&["rev-parse", "--is-shallow-repository"]).as_deref() == Some("true");
+    let code = git(&last)
+        .filter(|k| !k.is_empty() && !shallow)
+        .and_then(|k| git(&["rev-parse", "--short=12", &k]));
     let stamp = match (commit, code) {
         (Some(c), _) if changed => format!("{c}+changes"),
         (Some(c), Some(k)) if k != c => format!("{c}; code from {k}"),

@@ -347,13 +347,14 @@ pub fn write(out: &Path, summary: &CompareSummary, grids: &[Grids; 2]) -> anyhow
 }
 
 /// A run's name in the plots' legends: its directory's name, after its group's label
-/// unless the name already holds it ("3d_s1", not "3d 3d_s1").
+/// unless one of the name's parts (split at `_`, `-`, spaces) is that label ("3d_s1", not
+/// "3d 3d_s1"; "B BATCH_s1").
 fn run_label(group: &str, dir: &Path) -> String {
     let name = dir
         .file_name()
         .map_or(dir.as_os_str(), |n| n)
         .to_string_lossy();
-    if name.contains(group) {
+    if name.split(['_', '-', ' ']).any(|part| part == group) {
         name.into_owned()
     } else {
         format!("{group} {name}")
@@ -372,7 +373,8 @@ pub fn describe(summary: &CompareSummary, grids: &[Grids; 2]) -> String {
             summary.runs[g].join(", ")
         );
     }
-    // Builds differ in their physics as the code changes: runs of several are named.
+    // The physics changes with the code: runs made from more than one code are named (by
+    // the builds, one per code), and runs that cannot tell are counted.
     let mut builds: Vec<&str> = summary
         .runs_made_by
         .iter()
@@ -380,13 +382,24 @@ pub fn describe(summary: &CompareSummary, grids: &[Grids; 2]) -> String {
         .flatten()
         .map(|stamp| provenance::build_of(stamp))
         .collect();
-    builds.sort_unstable();
-    builds.dedup();
+    builds.sort_unstable_by_key(|b| (provenance::code_of(b), *b));
+    builds.dedup_by_key(|b| provenance::code_of(b));
     if builds.len() > 1 {
         s += &format!(
-            "note: the runs were made by {} builds: {}\n",
+            "note: the runs were made from {} versions of the code, by {}\n",
             builds.len(),
             builds.join(", ")
+        );
+    }
+    let unstamped = summary
+        .runs_made_by
+        .iter()
+        .flatten()
+        .filter(|m| m.is_empty())
+        .count();
+    if unstamped > 0 {
+        s += &format!(
+            "note: {unstamped} run(s) name no build (no stamps in scenario.toml: made before they were, or not by foulsim run)\n"
         );
     }
     s += &format!(
@@ -482,5 +495,6 @@ mod tests {
         assert_eq!(run_label("3d", Path::new("/runs/seed1")), "3d seed1");
         assert_eq!(run_label("2.5d", Path::new("d9_2.5d_s2")), "d9_2.5d_s2");
         assert_eq!(run_label("2.5d", Path::new("dm2.5_s2")), "2.5d dm2.5_s2");
+        assert_eq!(run_label("B", Path::new("x/BATCH_s1")), "B BATCH_s1");
     }
 }

@@ -199,8 +199,9 @@ fn compare_json_names_the_builds_of_its_runs_and_the_printout_notes_several() {
         &root,
         |dir, k| {
             linear_run(dir, [0.9, 1.1, 0.5, 0.7][k], [1e5, 1e5, 0.0, 0.0][k]);
-            // a1 and a2 by one build, b1 by another, b2 written before stamps were.
-            let made = [Some("aaa"), Some("aaa"), Some("bbb"), None][k];
+            // a1 and a2 by builds of one code (a2's commit apart by docs only), b1 by a
+            // build of another, b2 written before stamps were.
+            let made = [Some("aaa"), Some("ddd; code from aaa"), Some("bbb"), None][k];
             if let Some(c) = made {
                 let toml = format!("# made: {}\nname = \"x\"\n", stamp(c));
                 std::fs::write(dir.join("scenario.toml"), toml).unwrap();
@@ -214,13 +215,14 @@ fn compare_json_names_the_builds_of_its_runs_and_the_printout_notes_several() {
     );
     let made = &json["runs_made_by"];
     assert_eq!(made[0][0], serde_json::json!([stamp("aaa")]));
-    assert_eq!(made[0][1], serde_json::json!([stamp("aaa")]));
+    assert_eq!(made[0][1], serde_json::json!([stamp("ddd; code from aaa")]));
     assert_eq!(made[1][0], serde_json::json!([stamp("bbb")]));
     assert_eq!(made[1][1], serde_json::json!([]));
     assert!(
         text.contains(
-            "note: the runs were made by 2 builds: foulsim 0.1.0 (aaa), foulsim 0.1.0 (bbb)"
+            "note: the runs were made from 2 versions of the code, by foulsim 0.1.0 (aaa), foulsim 0.1.0 (bbb)\n"
         ),
         "{text}"
     );
+    assert!(text.contains("note: 1 run(s) name no build"), "{text}");
 }

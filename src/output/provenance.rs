@@ -1,7 +1,7 @@
 //! Which build of foulsim made a run. `scenario.toml` opens with one comment line per
 //! process that stepped the run ("started by …", "resumed at t = … by …"), and
-//! `summary.json` lists them as `made_by`. A resume by another build is noted: a stopped
-//! and resumed run repeats an unbroken one bit for bit only within one build.
+//! `summary.json` lists them as `made_by`. A resume by a build of other code is noted: a
+//! stopped and resumed run repeats an unbroken one bit for bit only within one build's code.
 
 /// This build: the crate's version and the commit it was made from, with the last commit
 /// that changed the code where that is an earlier one (see build.rs).
@@ -51,8 +51,8 @@ pub fn build_of(stamp: &str) -> &str {
 }
 
 /// The code a build was made from: the commit that last changed it ("… (c; code from k)"
-/// names k, "… (c)" c), so that builds apart by docs or tests alone are one.
-fn code_of(build: &str) -> &str {
+/// names k, "… (c)" c), so that builds apart only outside the code (docs, tests) are one.
+pub fn code_of(build: &str) -> &str {
     let inside = build
         .rsplit_once(" (")
         .map_or(build, |(_, r)| r.trim_end_matches(')'));
@@ -149,6 +149,8 @@ mod tests {
         let (docs, later) = ("foulsim 1 (d; code from a)", "foulsim 1 (e; code from d)");
         assert_eq!(code_of(docs), "a");
         assert_eq!(code_of(a), "a");
+        assert_eq!(code_of("foulsim 1 (a+changes)"), "a+changes");
+        assert_eq!(code_of("foulsim 1 (unknown)"), "unknown");
         let (_, note) = on_resume(vec![format!("started by {a}")], 1e-6, docs);
         assert_eq!(note, None);
         let (_, note) = on_resume(vec![format!("started by {docs}")], 1e-6, a);
