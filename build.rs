@@ -41,9 +41,13 @@ fn main() {
     let mut last = vec!["rev-list", "-1", "HEAD", "--"];
     last.extend(CODE);
     let shallow = git(&["rev-parse", "--is-shallow-repository"]).as_deref() == Some("true");
-    let code = git(&last)
-        .filter(|k| !k.is_empty() && !shallow)
-        .and_then(|k| git(&["rev-parse", "--short=12", &k]));
+    let code = if shallow {
+        None
+    } else {
+        git(&last)
+            .filter(|k| !k.is_empty())
+            .and_then(|k| git(&["rev-parse", "--short=12", &k]))
+    };
     let stamp = match (commit, code) {
         (Some(c), _) if changed => format!("{c}+changes"),
         (Some(c), Some(k)) if k != c => format!("{c}; code from {k}"),
