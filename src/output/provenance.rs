@@ -88,13 +88,13 @@ pub fn on_resume(mut stamps: Vec<String>, t: f64, build: &str) -> (Vec<String>, 
         if code_of(by) != code_of(build) {
             Some(format!(
                 "the run's checkpoint was written by {by}, and this is {build}: the \
-                 continuation repeats an unbroken run bit for bit only within one build"
+                 continuation repeats an unbroken run bit for bit only within one build's code"
             ))
         } else if build.contains("+changes") || build.contains("(unknown)") {
             Some(format!(
                 "this build ({build}) is not a commit, so whether it is the build that wrote \
                  the checkpoint cannot be told: the continuation repeats an unbroken run bit \
-                 for bit only within one build"
+                 for bit only within one build's code"
             ))
         } else {
             None
