@@ -1,15 +1,18 @@
 //! Which build of foulsim made a run. `scenario.toml` opens with one comment line per
 //! process that stepped the run ("started by …", "resumed at t = … by …"), and
-//! `summary.json` lists them as `made_by`. A resume by a build of other code is noted: a
-//! stopped and resumed run repeats an unbroken one bit for bit only within one build's code.
+//! `summary.json` lists them as `made_by`. A resume by a build of other code, or by
+//! another compiler or profile, is noted: a stopped and resumed run repeats an unbroken one
+//! bit for bit only within one build's code and compiler.
 
-/// This build: the crate's version and the commit it was made from, with the last commit
-/// that changed the code where that is an earlier one (see build.rs).
+/// This build: the crate's version; the commit it was made from ("+changes <hash>" where
+/// the code was edited), with the last commit that changed the code where that is an
+/// earlier one; the compiler and profile (see build.rs). For example
+/// "foulsim 0.1.0 (4711ea6ffd1a; code from f15f42d6ca4f; rustc 1.95.0 59807616e, release)".
 pub const BUILD: &str = concat!(
     "foulsim ",
     env!("CARGO_PKG_VERSION"),
     " (",
-    env!("FOULSIM_COMMIT"),
+    env!("FOULSIM_STAMP"),
     ")"
 );
 
@@ -50,13 +53,36 @@ pub fn build_of(stamp: &str) -> &str {
     stamp.rsplit(" by ").next().unwrap_or(stamp)
 }
 
+/// The parts of a build's stamp within its parentheses: "c; code from k; rustc …".
+fn parts_of(build: &str) -> impl Iterator<Item = &str> {
+    build
+        .split_once(" (")
+        .map_or(build, |(_, r)| r.strip_suffix(')').unwrap_or(r))
+        .split("; ")
+}
+
 /// The code a build was made from: the commit that last changed it ("… (c; code from k)"
-/// names k, "… (c)" c), so that builds apart only outside the code (docs, tests) are one.
+/// names k, "… (c)" c, an edited build "c+changes <hash>"), so that builds apart only
+/// outside the code (docs, tests) are one.
 pub fn code_of(build: &str) -> &str {
-    let inside = build
-        .rsplit_once(" (")
-        .map_or(build, |(_, r)| r.trim_end_matches(')'));
-    inside.rsplit("; code from ").next().unwrap_or(inside)
+    let mut parts = parts_of(build);
+    let first = parts.next().unwrap_or(build);
+    parts
+        .find_map(|p| p.strip_prefix("code from "))
+        .unwrap_or(first)
+}
+
+/// The compiler and profile a build names ("rustc 1.95.0 59807616e, release"); `None` for
+/// a build stamped before stamps named them.
+pub fn compiler_of(build: &str) -> Option<&str> {
+    parts_of(build).find(|p| p.starts_with("rustc "))
+}
+
+/// Whether a build's code cannot be told from its stamp: made outside git, or edited by a
+/// build that stamped no hash of the edits.
+fn code_untold(build: &str) -> bool {
+    let code = code_of(build);
+    code == "unknown" || code.ends_with("+changes")
 }
 
 /// The time of a resume's stamp, µs as written; `None` for another stamp.
@@ -72,8 +98,8 @@ fn resumed_at(stamp: &str) -> Option<f64> {
 /// The stamps of a run resumed by `build` from its checkpoint at `t` (s), and a note for
 /// the user. A resume stamped at or after the checkpoint's time is dropped first: its
 /// steps are cut back and done again now, so the checkpoint's own writer is the last stamp
-/// left. The note says when that writer is a build of other code, or when this build cannot
-/// tell (uncommitted changes, or made outside git).
+/// left. The note says when that writer is a build of other code or of another compiler or
+/// profile, or when the code cannot be told (made outside git, or edited without a hash).
 pub fn on_resume(mut stamps: Vec<String>, t: f64, build: &str) -> (Vec<String>, Option<String>) {
     // Written to 1e-4 µs: a stamp within half of that of t is this checkpoint's time.
     let t_us = t * 1e6 - 0.5e-4;
@@ -90,11 +116,21 @@ pub fn on_resume(mut stamps: Vec<String>, t: f64, build: &str) -> (Vec<String>, 
                 "the run's checkpoint was written by {by}, and this is {build}: the \
                  continuation repeats an unbroken run bit for bit only within one build's code"
             ))
-        } else if build.contains("+changes") || build.contains("(unknown)") {
+        } else if code_untold(by) || code_untold(build) {
             Some(format!(
-                "this build ({build}) is not a commit, so whether it is the build that wrote \
-                 the checkpoint cannot be told: the continuation repeats an unbroken run bit \
-                 for bit only within one build's code"
+                "the code of the build that wrote the checkpoint ({by}) or of this one \
+                 ({build}) cannot be told, so whether they are one cannot be either: the \
+                 continuation repeats an unbroken run bit for bit only within one build's code"
+            ))
+        } else if compiler_of(by)
+            .zip(compiler_of(build))
+            .is_some_and(|(a, b)| a != b)
+        {
+            Some(format!(
+                "the run's checkpoint was written by {by}, and this is {build}: the same \
+                 code by another compiler or profile may round otherwise, and the \
+                 continuation repeats an unbroken run bit for bit only within one build's \
+                 code and compiler"
             ))
         } else {
             None
@@ -159,9 +195,55 @@ mod tests {
         assert!(note
             .unwrap()
             .contains(&format!("written by {docs}, and this is {later}")));
-        // An edited build cannot tell, even against its own stamp.
-        let edited = "foulsim 1 (a+changes)";
-        let (_, note) = on_resume(vec![format!("started by {edited}")], 1e-6, edited);
-        assert!(note.unwrap().contains("is not a commit"));
+        // An edited build names a hash of its edits: the same edits are the same code,
+        // other edits other code. One stamped without a hash (before stamps had one) or
+        // outside git cannot tell, even against its own stamp.
+        let (e1, e2) = ("foulsim 1 (a+changes 111)", "foulsim 1 (a+changes 222)");
+        assert_eq!(code_of(e1), "a+changes 111");
+        let (_, note) = on_resume(vec![format!("started by {e1}")], 1e-6, e1);
+        assert_eq!(note, None);
+        let (_, note) = on_resume(vec![format!("started by {e1}")], 1e-6, e2);
+        assert!(note
+            .unwrap()
+            .contains(&format!("written by {e1}, and this is {e2}")));
+        for untold in ["foulsim 1 (a+changes)", "foulsim 1 (unknown)"] {
+            let (_, note) = on_resume(vec![format!("started by {untold}")], 1e-6, untold);
+            assert!(note.unwrap().contains("cannot be told"), "{untold}");
+        }
+    }
+
+    /// The compiler and profile are read apart from the code: a build of the same code by
+    /// another compiler is noted, and a stamp that names none (written before stamps did)
+    /// is compared by its code alone.
+    #[test]
+    fn a_resume_by_another_compiler_is_noted() {
+        let a = "foulsim 1 (d; code from a; rustc 1.95.0 59807616e, release)";
+        let b = "foulsim 1 (a; rustc 1.96.0 0123456789, release)";
+        let debug = "foulsim 1 (a; rustc 1.95.0 59807616e, debug)";
+        assert_eq!(code_of(a), "a");
+        assert_eq!(code_of(b), "a");
+        assert_eq!(compiler_of(a), Some("rustc 1.95.0 59807616e, release"));
+        assert_eq!(compiler_of("foulsim 1 (a; code from k)"), None);
+        assert_eq!(
+            code_of("foulsim 1 (a+changes 1f; rustc 1, release)"),
+            "a+changes 1f"
+        );
+        for other in [b, debug] {
+            let (_, note) = on_resume(vec![format!("started by {a}")], 1e-6, other);
+            assert!(
+                note.unwrap().contains("another compiler or profile"),
+                "{other}"
+            );
+        }
+        let same = "foulsim 1 (e; code from a; rustc 1.95.0 59807616e, release)";
+        let (_, note) = on_resume(vec![format!("started by {a}")], 1e-6, same);
+        assert_eq!(note, None);
+        let (_, note) = on_resume(vec!["started by foulsim 1 (a)".into()], 1e-6, a);
+        assert_eq!(note, None);
+        // This build names its compiler and profile.
+        assert!(
+            compiler_of(BUILD).is_some_and(|c| c.starts_with("rustc ")),
+            "{BUILD}"
+        );
     }
 }
