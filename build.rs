@@ -1,14 +1,17 @@
 //! Stamps the build with the git commit it was made from and the compiler that made it
 //! (`FOULSIM_STAMP`), so that a run's outputs can name the code that made them:
 //! - the short hash, "unknown" outside a git checkout;
-//! - "+changes <hash>" when the code (src, scenarios, assets, the manifest, this script)
-//!   differs from it, the hash that of the changes, so that two edited builds are one
-//!   only where their edits are;
+//! - "+changes <hash>" when the code's files (src, scenarios, assets, the manifest, this
+//!   script) on disk differ from the commit's, the hash that of their paths and contents,
+//!   so that two edited builds are one only where their files are ("+changes" alone
+//!   where git cannot list them);
 //! - "; code from <hash>" where the last commit that changed the code is an earlier one
 //!   (those after it changed only files outside it: docs, tests, benches, CI). A shallow
 //!   clone cannot see that commit, so it stamps the commit alone;
-//! - "; rustc <release> <commit>, <profile>": builds of the same code by the same compiler
-//!   and profile step a run alike, bit for bit.
+//! - "; rustc <release> <commit>, <profile>, opt-level <n>, <target>" (and a hash of any
+//!   RUSTFLAGS): builds of the same code by the same compiler and settings step a run
+//!   alike, bit for bit, on machines with the same maths library (not stamped: `exp`,
+//!   `sin`, `cos` come from the system's).
 
 use std::io::Write;
 use std::path::Path;
@@ -25,7 +28,7 @@ const CODE: [&str; 6] = [
 ];
 
 /// Git's output for `args`, with `input` on its stdin; `None` where git fails.
-fn git_with(args: &[&str], input: Option<&[u8]>) -> Option<String> {
+fn git_raw(args: &[&str], input: Option<&[u8]>) -> Option<String> {
     // No optional locks: a plain `git status` refreshes the index, which would make cargo
     // see it changed and run this script again on the next build.
     let mut child = Command::new("git")
@@ -46,11 +49,11 @@ fn git_with(args: &[&str], input: Option<&[u8]>) -> Option<String> {
     let out = child.wait_with_output().ok()?;
     out.status
         .success()
-        .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
+        .then(|| String::from_utf8_lossy(&out.stdout).to_string())
 }
 
 fn git(args: &[&str]) -> Option<String> {
-    git_with(args, None)
+    git_raw(args, None).map(|s| s.trim().to_string())
 }
 
 fn with_code<'a>(args: &[&'a str]) -> Vec<&'a str> {
@@ -60,26 +63,82 @@ fn with_code<'a>(args: &[&'a str]) -> Vec<&'a str> {
     all
 }
 
-/// A hash of the code's uncommitted changes: the patch against HEAD (plumbing, so that
-/// no user setting changes its text) and each untracked file's content hash. Git hashes
-/// it without writing anything to the repository.
-fn changes_hash() -> Option<String> {
-    let mut text = git(&with_code(&["diff-index", "-p", "--binary", "HEAD"]))?;
-    let untracked = git(&with_code(&["ls-files", "--others", "--exclude-standard"]))?;
-    for path in untracked.lines().filter(|p| !p.is_empty()) {
-        let blob = git(&["hash-object", "--", path])?;
-        text += &format!("\nuntracked {path} {blob}");
-    }
-    let hash = git_with(&["hash-object", "--stdin"], Some(text.as_bytes()))?;
-    Some(hash.chars().take(12).collect())
+/// NUL-separated names (`-z`: no quoting of unusual ones), as they are.
+fn names(z: &str) -> impl Iterator<Item = &str> {
+    z.split('\0').filter(|n| !n.is_empty())
 }
 
-/// The compiler's release and commit, and the profile: "rustc 1.95.0 59807616e, release".
+/// The code's files in HEAD: (path, blob), sorted.
+fn code_at_head() -> Option<Vec<(String, String)>> {
+    let tree = git_raw(&with_code(&["ls-tree", "-r", "-z", "HEAD"]), None)?;
+    let mut files: Vec<_> = names(&tree)
+        .filter_map(|e| {
+            let (meta, path) = e.split_once('\t')?;
+            let blob = meta.split(' ').nth(2)?;
+            Some((path.to_string(), blob.to_string()))
+        })
+        .collect();
+    files.sort();
+    Some(files)
+}
+
+/// The code's files as they are on disk, tracked or new (not ignored): (path, blob as git
+/// would store it), sorted. Content alone: what is staged, and file modes, do not count.
+fn code_on_disk() -> Option<Vec<(String, String)>> {
+    let listed = git_raw(
+        &with_code(&[
+            "ls-files",
+            "-z",
+            "--cached",
+            "--others",
+            "--exclude-standard",
+        ]),
+        None,
+    )?;
+    let deleted = git_raw(&with_code(&["ls-files", "-z", "--deleted"]), None)?;
+    let deleted: Vec<&str> = names(&deleted).collect();
+    let mut paths: Vec<&str> = names(&listed).filter(|p| !deleted.contains(p)).collect();
+    paths.sort_unstable();
+    paths.dedup();
+    if paths.is_empty() {
+        return Some(Vec::new());
+    }
+    let mut args = vec!["hash-object", "--"];
+    args.extend(&paths);
+    let blobs = git(&args)?;
+    let blobs: Vec<&str> = blobs.lines().collect();
+    (blobs.len() == paths.len()).then(|| {
+        paths
+            .iter()
+            .zip(blobs)
+            .map(|(p, b)| (p.to_string(), b.to_string()))
+            .collect()
+    })
+}
+
+/// Whether the code on disk differs from HEAD's, and if so a hash of its files (path and
+/// content), so that the same edits stamp alike wherever they are made. Git hashes it
+/// without writing to the repository. `None` where git cannot tell.
+fn edits() -> Option<Option<String>> {
+    let (head, disk) = (code_at_head()?, code_on_disk()?);
+    if head == disk {
+        return Some(None);
+    }
+    let list: String = disk.iter().map(|(p, b)| format!("{b} {p}\n")).collect();
+    let hash = git_raw(&["hash-object", "--stdin"], Some(list.as_bytes()))?;
+    Some(Some(hash.trim().chars().take(12).collect()))
+}
+
+/// The compiler's release and commit, the profile (its base, release or debug, and its
+/// opt-level), the target, and a hash of any RUSTFLAGS: "rustc 1.95.0 59807616e,
+/// release, opt-level 3, x86_64-unknown-linux-gnu". "rustc unknown" where rustc cannot say.
 fn compiler() -> String {
-    let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".to_string());
-    let info = Command::new(rustc)
+    let var = |name: &str| std::env::var(name).unwrap_or_else(|_| "unknown".to_string());
+    let info = Command::new(var("RUSTC"))
         .arg("-vV")
         .output()
+        .ok()
+        .filter(|o| o.status.success())
         .map(|o| String::from_utf8_lossy(&o.stdout).to_string())
         .unwrap_or_default();
     let field = |name: &str| {
@@ -87,27 +146,37 @@ fn compiler() -> String {
             .find_map(|l| l.strip_prefix(name))
             .map(|v| v.trim().to_string())
     };
-    let release = field("release:").unwrap_or_else(|| "unknown".to_string());
-    let commit: String = field("commit-hash:")
-        .unwrap_or_default()
-        .chars()
-        .take(9)
-        .collect();
-    let profile = std::env::var("PROFILE").unwrap_or_else(|_| "unknown".to_string());
-    match commit.as_str() {
-        "" | "unknown" => format!("rustc {release}, {profile}"),
-        c => format!("rustc {release} {c}, {profile}"),
+    let mut rustc = match field("release:") {
+        Some(release) => format!("rustc {release}"),
+        None => "rustc unknown".to_string(),
+    };
+    if let Some(c) = field("commit-hash:").filter(|c| c != "unknown") {
+        rustc += &format!(" {}", &c[..c.len().min(9)]);
     }
+    let mut s = format!(
+        "{rustc}, {}, opt-level {}, {}",
+        var("PROFILE"),
+        var("OPT_LEVEL"),
+        var("TARGET")
+    );
+    let flags = std::env::var("CARGO_ENCODED_RUSTFLAGS").unwrap_or_default();
+    if !flags.is_empty() {
+        let hash = git_raw(&["hash-object", "--stdin"], Some(flags.as_bytes()))
+            .map_or("unknown".to_string(), |h| {
+                h.trim().chars().take(8).collect()
+            });
+        s += &format!(", rustflags {hash}");
+    }
+    s
 }
 
 fn main() {
     let commit = git(&["rev-parse", "--short=12", "HEAD"]);
-    let changed = git(&with_code(&[
-        "status",
-        "--porcelain",
-        "--untracked-files=normal",
-    ]))
-    .is_some_and(|s| !s.is_empty());
+    // Where git cannot list the files, the code is taken as edited, without a hash.
+    let edited = commit
+        .as_ref()
+        .and_then(|_| edits())
+        .unwrap_or(Some(String::new()));
     let shallow = git(&["rev-parse", "--is-shallow-repository"]).as_deref() == Some("true");
     // Plumbing (rev-list, not log): no user setting such as log.showSignature prints into it.
     let code = if shallow {
@@ -118,10 +187,8 @@ fn main() {
             .and_then(|k| git(&["rev-parse", "--short=12", &k]))
     };
     let source = match (commit, code) {
-        (Some(c), _) if changed => match changes_hash() {
-            Some(h) => format!("{c}+changes {h}"),
-            None => format!("{c}+changes"),
-        },
+        (Some(c), _) if edited.as_deref() == Some("") => format!("{c}+changes"),
+        (Some(c), _) if edited.is_some() => format!("{c}+changes {}", edited.unwrap()),
         (Some(c), Some(k)) if k != c => format!("{c}; code from {k}"),
         (Some(c), _) => c,
         (None, _) => "unknown".to_string(),

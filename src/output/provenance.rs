@@ -78,11 +78,13 @@ pub fn compiler_of(build: &str) -> Option<&str> {
     parts_of(build).find(|p| p.starts_with("rustc "))
 }
 
-/// Whether a build's code cannot be told from its stamp: made outside git, or edited by a
-/// build that stamped no hash of the edits.
-fn code_untold(build: &str) -> bool {
+/// Whether a build cannot be told from its stamp: made outside git, edited by a build
+/// that stamped no hash of the edits, or by a compiler that could not say what it is.
+fn untold(build: &str) -> bool {
     let code = code_of(build);
-    code == "unknown" || code.ends_with("+changes")
+    code == "unknown"
+        || code.ends_with("+changes")
+        || compiler_of(build).is_some_and(|c| c.starts_with("rustc unknown"))
 }
 
 /// The time of a resume's stamp, µs as written; `None` for another stamp.
@@ -99,7 +101,8 @@ fn resumed_at(stamp: &str) -> Option<f64> {
 /// the user. A resume stamped at or after the checkpoint's time is dropped first: its
 /// steps are cut back and done again now, so the checkpoint's own writer is the last stamp
 /// left. The note says when that writer is a build of other code or of another compiler or
-/// profile, or when the code cannot be told (made outside git, or edited without a hash).
+/// profile, or when either cannot be told (made outside git, edited without a hash, or by
+/// a compiler that did not say).
 pub fn on_resume(mut stamps: Vec<String>, t: f64, build: &str) -> (Vec<String>, Option<String>) {
     // Written to 1e-4 µs: a stamp within half of that of t is this checkpoint's time.
     let t_us = t * 1e6 - 0.5e-4;
@@ -116,11 +119,12 @@ pub fn on_resume(mut stamps: Vec<String>, t: f64, build: &str) -> (Vec<String>, 
                 "the run's checkpoint was written by {by}, and this is {build}: the \
                  continuation repeats an unbroken run bit for bit only within one build's code"
             ))
-        } else if code_untold(by) || code_untold(build) {
+        } else if untold(by) || untold(build) {
             Some(format!(
-                "the code of the build that wrote the checkpoint ({by}) or of this one \
-                 ({build}) cannot be told, so whether they are one cannot be either: the \
-                 continuation repeats an unbroken run bit for bit only within one build's code"
+                "the build that wrote the checkpoint ({by}) or this one ({build}) cannot be \
+                 told by its stamp, so whether they are one cannot be either: the \
+                 continuation repeats an unbroken run bit for bit only within one build's code \
+                 and compiler"
             ))
         } else if compiler_of(by)
             .zip(compiler_of(build))
@@ -206,7 +210,11 @@ mod tests {
         assert!(note
             .unwrap()
             .contains(&format!("written by {e1}, and this is {e2}")));
-        for untold in ["foulsim 1 (a+changes)", "foulsim 1 (unknown)"] {
+        for untold in [
+            "foulsim 1 (a+changes)",
+            "foulsim 1 (unknown)",
+            "foulsim 1 (a; rustc unknown, release, opt-level 3, t)",
+        ] {
             let (_, note) = on_resume(vec![format!("started by {untold}")], 1e-6, untold);
             assert!(note.unwrap().contains("cannot be told"), "{untold}");
         }
