@@ -381,6 +381,7 @@ pub fn describe(summary: &CompareSummary, grids: &[Grids; 2]) -> String {
         .flatten()
         .flatten()
         .map(|stamp| provenance::build_of(stamp))
+        .filter(|b| !provenance::untold(b))
         .collect();
     builds.sort_unstable_by_key(|b| (provenance::code_of(b), *b));
     builds.dedup_by_key(|b| provenance::code_of(b));
@@ -389,6 +390,20 @@ pub fn describe(summary: &CompareSummary, grids: &[Grids; 2]) -> String {
             "note: the runs were made from {} versions of the code, by {}\n",
             builds.len(),
             builds.join(", ")
+        );
+    }
+    let untold = summary
+        .runs_made_by
+        .iter()
+        .flatten()
+        .filter(|m| {
+            m.iter()
+                .any(|s| provenance::untold(provenance::build_of(s)))
+        })
+        .count();
+    if untold > 0 {
+        s += &format!(
+            "note: {untold} run(s) were made by a build whose code cannot be told (edited, with no hash of the edits in its stamp, or outside git): it may be any version\n"
         );
     }
     let unstamped = summary

@@ -226,3 +226,32 @@ fn compare_json_names_the_builds_of_its_runs_and_the_printout_notes_several() {
     );
     assert!(text.contains("note: 1 run(s) name no build"), "{text}");
 }
+
+/// Edited builds: those with the same hash of their edits are one version, and a build
+/// whose code cannot be told (edited with no hash, as stamps were before they had one) is
+/// counted apart, not merged into a version.
+#[test]
+fn compare_counts_edited_builds_by_their_edits() {
+    let root = fresh_dir("compare-edited");
+    let (text, _) = compare_four(
+        &root,
+        |dir, k| {
+            linear_run(dir, [0.9, 1.1, 0.5, 0.7][k], [1e5, 1e5, 0.0, 0.0][k]);
+            let made = ["aaa+changes", "aaa+changes 111", "aaa+changes 111", "aaa"][k];
+            let toml = format!("# made: started by foulsim 0.1.0 ({made})\nname = \"x\"\n");
+            std::fs::write(dir.join("scenario.toml"), toml).unwrap();
+        },
+        &[],
+    );
+    assert!(
+        text.contains(
+            "note: the runs were made from 2 versions of the code, by foulsim 0.1.0 (aaa), foulsim 0.1.0 (aaa+changes 111)\n"
+        ),
+        "{text}"
+    );
+    assert!(
+        text.contains("note: 1 run(s) were made by a build whose code cannot be told"),
+        "{text}"
+    );
+    assert!(!text.contains("name no build"), "{text}");
+}

@@ -80,7 +80,7 @@ pub fn compiler_of(build: &str) -> Option<&str> {
 
 /// Whether a build cannot be told from its stamp: made outside git, edited by a build
 /// that stamped no hash of the edits, or by a compiler that could not say what it is.
-fn untold(build: &str) -> bool {
+pub fn untold(build: &str) -> bool {
     let code = code_of(build);
     code == "unknown"
         || code.ends_with("+changes")
