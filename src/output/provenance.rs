@@ -6,8 +6,9 @@
 
 /// This build: the crate's version; the commit it was made from ("+changes <hash>" where
 /// the code was edited), with the last commit that changed the code where that is an
-/// earlier one; the compiler and profile (see build.rs). For example
-/// "foulsim 0.1.0 (4711ea6ffd1a; code from f15f42d6ca4f; rustc 1.95.0 59807616e, release)".
+/// earlier one; the compiler, profile and target (see build.rs). For example "foulsim 0.1.0
+/// (604bbd1ae2a4; code from 08b9dfa2b460; rustc 1.95.0 59807616e, release, opt-level 3,
+/// x86_64-unknown-linux-gnu)".
 pub const BUILD: &str = concat!(
     "foulsim ",
     env!("CARGO_PKG_VERSION"),
@@ -72,8 +73,9 @@ pub fn code_of(build: &str) -> &str {
         .unwrap_or(first)
 }
 
-/// The compiler and profile a build names ("rustc 1.95.0 59807616e, release"); `None` for
-/// a build stamped before stamps named them.
+/// The compiler, profile and target a build names ("rustc 1.95.0 59807616e, release,
+/// opt-level 3, x86_64-unknown-linux-gnu"); `None` for a build stamped before stamps named
+/// them.
 pub fn compiler_of(build: &str) -> Option<&str> {
     parts_of(build).find(|p| p.starts_with("rustc "))
 }
