@@ -170,28 +170,30 @@ fn compiler() -> String {
     s
 }
 
-fn main() {
-    let commit = git(&["rev-parse", "--short=12", "HEAD"]);
-    // Where git cannot list the files, the code is taken as edited, without a hash.
-    let edited = commit
-        .as_ref()
-        .and_then(|_| edits())
-        .unwrap_or(Some(String::new()));
-    let shallow = git(&["rev-parse", "--is-shallow-repository"]).as_deref() == Some("true");
+/// The last commit that changed the code, abbreviated as HEAD is; `None` in a shallow
+/// clone, which cannot see it.
+fn last_code_commit() -> Option<String> {
+    if git(&["rev-parse", "--is-shallow-repository"]).as_deref() == Some("true") {
+        return None;
+    }
     // Plumbing (rev-list, not log): no user setting such as log.showSignature prints into it.
-    let code = if shallow {
-        None
-    } else {
-        git(&with_code(&["rev-list", "-1", "HEAD"]))
-            .filter(|k| !k.is_empty())
-            .and_then(|k| git(&["rev-parse", "--short=12", &k]))
-    };
-    let source = match (commit, code) {
-        (Some(c), _) if edited.as_deref() == Some("") => format!("{c}+changes"),
-        (Some(c), _) if edited.is_some() => format!("{c}+changes {}", edited.unwrap()),
-        (Some(c), Some(k)) if k != c => format!("{c}; code from {k}"),
-        (Some(c), _) => c,
-        (None, _) => "unknown".to_string(),
+    git(&with_code(&["rev-list", "-1", "HEAD"]))
+        .filter(|k| !k.is_empty())
+        .and_then(|k| git(&["rev-parse", "--short=12", &k]))
+}
+
+fn main() {
+    let source = match git(&["rev-parse", "--short=12", "HEAD"]) {
+        None => "unknown".to_string(),
+        Some(c) => match edits() {
+            // Git could not list the files: taken as edited, without a hash.
+            None => format!("{c}+changes"),
+            Some(Some(h)) => format!("{c}+changes {h}"),
+            Some(None) => match last_code_commit() {
+                Some(k) if k != c => format!("{c}; code from {k}"),
+                _ => c,
+            },
+        },
     };
     println!("cargo:rustc-env=FOULSIM_STAMP={source}; {}", compiler());
     for path in CODE {
