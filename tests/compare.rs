@@ -191,6 +191,12 @@ fn a_directory_without_a_run_is_named_in_the_error() {
     );
 }
 
+/// Gives the run in `dir` a scenario.toml stamped "started by" a build of commit `c`.
+fn stamp_run(dir: &Path, c: &str) {
+    let toml = format!("# made: started by foulsim 0.1.0 ({c})\nname = \"x\"\n");
+    std::fs::write(dir.join("scenario.toml"), toml).unwrap();
+}
+
 #[test]
 fn compare_json_names_the_builds_of_its_runs_and_the_printout_notes_several() {
     let root = fresh_dir("compare-builds");
@@ -203,8 +209,7 @@ fn compare_json_names_the_builds_of_its_runs_and_the_printout_notes_several() {
             // build of another, b2 written before stamps were.
             let made = [Some("aaa"), Some("ddd; code from aaa"), Some("bbb"), None][k];
             if let Some(c) = made {
-                let toml = format!("# made: {}\nname = \"x\"\n", stamp(c));
-                std::fs::write(dir.join("scenario.toml"), toml).unwrap();
+                stamp_run(dir, c);
             }
         },
         &[],
@@ -237,9 +242,10 @@ fn compare_counts_edited_builds_by_their_edits() {
         &root,
         |dir, k| {
             linear_run(dir, [0.9, 1.1, 0.5, 0.7][k], [1e5, 1e5, 0.0, 0.0][k]);
-            let made = ["aaa+changes", "aaa+changes 111", "aaa+changes 111", "aaa"][k];
-            let toml = format!("# made: started by foulsim 0.1.0 ({made})\nname = \"x\"\n");
-            std::fs::write(dir.join("scenario.toml"), toml).unwrap();
+            stamp_run(
+                dir,
+                ["aaa+changes", "aaa+changes 111", "aaa+changes 111", "aaa"][k],
+            );
         },
         &[],
     );

@@ -150,6 +150,11 @@ pub fn on_resume(mut stamps: Vec<String>, t: f64, build: &str) -> (Vec<String>, 
 mod tests {
     use super::*;
 
+    /// The note of a resume by `resumer` at 1 µs of a run started by `writer`.
+    fn note_after(writer: &str, resumer: &str) -> Option<String> {
+        on_resume(vec![format!("started by {writer}")], 1e-6, resumer).1
+    }
+
     #[test]
     fn stamps_round_trip_and_leave_the_scenario_as_it_was() {
         let toml = "name = \"demo\"\n\n[domain]\nlength = [1.0, 2.0, 3.0]\n";
@@ -193,11 +198,11 @@ mod tests {
         assert_eq!(code_of(a), "a");
         assert_eq!(code_of("foulsim 1 (a+changes)"), "a+changes");
         assert_eq!(code_of("foulsim 1 (unknown)"), "unknown");
-        let (_, note) = on_resume(vec![format!("started by {a}")], 1e-6, docs);
+        let note = note_after(a, docs);
         assert_eq!(note, None);
-        let (_, note) = on_resume(vec![format!("started by {docs}")], 1e-6, a);
+        let note = note_after(docs, a);
         assert_eq!(note, None);
-        let (_, note) = on_resume(vec![format!("started by {docs}")], 1e-6, later);
+        let note = note_after(docs, later);
         assert!(note
             .unwrap()
             .contains(&format!("written by {docs}, and this is {later}")));
@@ -206,9 +211,9 @@ mod tests {
         // outside git cannot tell, even against its own stamp.
         let (e1, e2) = ("foulsim 1 (a+changes 111)", "foulsim 1 (a+changes 222)");
         assert_eq!(code_of(e1), "a+changes 111");
-        let (_, note) = on_resume(vec![format!("started by {e1}")], 1e-6, e1);
+        let note = note_after(e1, e1);
         assert_eq!(note, None);
-        let (_, note) = on_resume(vec![format!("started by {e1}")], 1e-6, e2);
+        let note = note_after(e1, e2);
         assert!(note
             .unwrap()
             .contains(&format!("written by {e1}, and this is {e2}")));
@@ -217,7 +222,7 @@ mod tests {
             "foulsim 1 (unknown)",
             "foulsim 1 (a; rustc unknown, release, opt-level 3, t)",
         ] {
-            let (_, note) = on_resume(vec![format!("started by {untold}")], 1e-6, untold);
+            let note = note_after(untold, untold);
             assert!(note.unwrap().contains("cannot be told"), "{untold}");
         }
     }
@@ -239,16 +244,16 @@ mod tests {
             "a+changes 1f"
         );
         for other in [b, debug] {
-            let (_, note) = on_resume(vec![format!("started by {a}")], 1e-6, other);
+            let note = note_after(a, other);
             assert!(
                 note.unwrap().contains("another compiler or profile"),
                 "{other}"
             );
         }
         let same = "foulsim 1 (e; code from a; rustc 1.95.0 59807616e, release)";
-        let (_, note) = on_resume(vec![format!("started by {a}")], 1e-6, same);
+        let note = note_after(a, same);
         assert_eq!(note, None);
-        let (_, note) = on_resume(vec!["started by foulsim 1 (a)".into()], 1e-6, a);
+        let note = note_after("foulsim 1 (a)", a);
         assert_eq!(note, None);
         // This build names its compiler and profile.
         assert!(
