@@ -232,9 +232,10 @@ fn compare_json_names_the_builds_of_its_runs_and_the_printout_notes_several() {
     assert!(text.contains("note: 1 run(s) name no build"), "{text}");
 }
 
-/// Edited builds: those with the same hash of their edits are one version, and a build
-/// whose code cannot be told (edited with no hash, as stamps were before they had one) is
-/// counted apart, not merged into a version.
+/// Edited builds: those with the same hash of their code's files are one version, from
+/// whichever commit they were edited, and a build whose code cannot be told (edited with
+/// no hash, as stamps were before they had one) is counted apart, not merged into a
+/// version.
 #[test]
 fn compare_counts_edited_builds_by_their_edits() {
     let root = fresh_dir("compare-edited");
@@ -244,14 +245,14 @@ fn compare_counts_edited_builds_by_their_edits() {
             linear_run(dir, [0.9, 1.1, 0.5, 0.7][k], [1e5, 1e5, 0.0, 0.0][k]);
             stamp_run(
                 dir,
-                ["aaa+changes", "aaa+changes 111", "aaa+changes 111", "aaa"][k],
+                ["aaa+changes", "aaa+changes 111", "bbb+changes 111", "aaa"][k],
             );
         },
         &[],
     );
     assert!(
         text.contains(
-            "note: the runs were made from 2 versions of the code, by foulsim 0.1.0 (aaa), foulsim 0.1.0 (aaa+changes 111)\n"
+            "note: the runs were made from 2 versions of the code, by foulsim 0.1.0 (aaa+changes 111), foulsim 0.1.0 (aaa)\n"
         ),
         "{text}"
     );

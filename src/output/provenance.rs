@@ -63,11 +63,15 @@ fn parts_of(build: &str) -> impl Iterator<Item = &str> {
 }
 
 /// The code a build was made from: the commit that last changed it ("… (c; code from k)"
-/// names k, "… (c)" c, an edited build "c+changes <hash>"), so that builds apart only
-/// outside the code (docs, tests) are one.
+/// names k, "… (c)" c), so that builds apart only outside the code (docs, tests) are one.
+/// An edited build's is "+changes <hash>" whatever commit it was edited from: the hash is
+/// of every code file's path and content, so it names the code by itself.
 pub fn code_of(build: &str) -> &str {
     let mut parts = parts_of(build);
     let first = parts.next().unwrap_or(build);
+    if let Some(i) = first.find("+changes ") {
+        return &first[i..];
+    }
     parts
         .find_map(|p| p.strip_prefix("code from "))
         .unwrap_or(first)
@@ -210,8 +214,12 @@ mod tests {
         // other edits other code. One stamped without a hash (before stamps had one) or
         // outside git cannot tell, even against its own stamp.
         let (e1, e2) = ("foulsim 1 (a+changes 111)", "foulsim 1 (a+changes 222)");
-        assert_eq!(code_of(e1), "a+changes 111");
+        assert_eq!(code_of(e1), "+changes 111");
         let note = note_after(e1, e1);
+        assert_eq!(note, None);
+        // The hash covers all the code's files, so the same files edited from a commit
+        // apart only in docs are the same code.
+        let note = note_after(e1, "foulsim 1 (d+changes 111)");
         assert_eq!(note, None);
         let note = note_after(e1, e2);
         assert!(note
@@ -241,7 +249,7 @@ mod tests {
         assert_eq!(compiler_of("foulsim 1 (a; code from k)"), None);
         assert_eq!(
             code_of("foulsim 1 (a+changes 1f; rustc 1, release)"),
-            "a+changes 1f"
+            "+changes 1f"
         );
         for other in [b, debug] {
             let note = note_after(a, other);
