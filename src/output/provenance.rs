@@ -210,8 +210,8 @@ mod tests {
         assert!(note
             .unwrap()
             .contains(&format!("written by {docs}, and this is {later}")));
-        // An edited build names a hash of its edits: the same edits are the same code,
-        // other edits other code. One stamped without a hash (before stamps had one) or
+        // An edited build names a hash of its code's files: the same files are the same
+        // code, other files other code. One stamped without a hash (before stamps had one) or
         // outside git cannot tell, even against its own stamp.
         let (e1, e2) = ("foulsim 1 (a+changes 111)", "foulsim 1 (a+changes 222)");
         assert_eq!(code_of(e1), "+changes 111");
