@@ -191,16 +191,20 @@ fn a_directory_without_a_run_is_named_in_the_error() {
     );
 }
 
+/// The stamp of a run started by a build of commit `c`.
+fn stamp(c: &str) -> String {
+    format!("started by foulsim 0.1.0 ({c})")
+}
+
 /// Gives the run in `dir` a scenario.toml stamped "started by" a build of commit `c`.
 fn stamp_run(dir: &Path, c: &str) {
-    let toml = format!("# made: started by foulsim 0.1.0 ({c})\nname = \"x\"\n");
+    let toml = format!("# made: {}\nname = \"x\"\n", stamp(c));
     std::fs::write(dir.join("scenario.toml"), toml).unwrap();
 }
 
 #[test]
 fn compare_json_names_the_builds_of_its_runs_and_the_printout_notes_several() {
     let root = fresh_dir("compare-builds");
-    let stamp = |c: &str| format!("started by foulsim 0.1.0 ({c})");
     let (text, json) = compare_four(
         &root,
         |dir, k| {

@@ -211,8 +211,8 @@ mod tests {
             .unwrap()
             .contains(&format!("written by {docs}, and this is {later}")));
         // An edited build names a hash of its code's files: the same files are the same
-        // code, other files other code. One stamped without a hash (before stamps had one) or
-        // outside git cannot tell, even against its own stamp.
+        // code, other files other code. One stamped without a hash (before stamps had
+        // one) or outside git cannot tell, even against its own stamp.
         let (e1, e2) = ("foulsim 1 (a+changes 111)", "foulsim 1 (a+changes 222)");
         assert_eq!(code_of(e1), "+changes 111");
         let note = note_after(e1, e1);
