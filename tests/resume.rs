@@ -250,6 +250,14 @@ fn a_finished_run_carried_on_with_until_repeats_the_longer_run() {
     let log = String::from_utf8_lossy(&r.stderr);
     assert!(r.status.success(), "{log}");
     assert!(log.contains("at t = 0.1040 µs"), "not from the end: {log}");
+    // None of its existence times (0.03, 0.1, 0.21 µs) falls in the added time: said, with
+    // the option that adds one.
+    assert!(
+        log.contains(
+            "no existence profile falls between the checkpoint at 0.1040 µs and the end at 0.1600 µs"
+        ) && log.contains("--existence-times 1.6e-7"),
+        "{log}"
+    );
     for name in ["timeseries.csv", "particles.csv", "existence.csv"] {
         assert_eq!(
             std::fs::read(carried.join(name)).unwrap(),
@@ -356,6 +364,7 @@ fn existence_times_added_on_resume_repeat_a_run_started_with_them() {
     let r = resume("0.15e-6,0.12e-6,0.03e-6,0.1143e-6");
     let log = String::from_utf8_lossy(&r.stderr);
     assert!(r.status.success(), "{log}");
+    assert!(!log.contains("no existence profile"), "{log}");
     for name in ["timeseries.csv", "existence.csv"] {
         assert_eq!(
             std::fs::read_to_string(carried.join(name)).unwrap(),

@@ -286,6 +286,9 @@ pub fn resume(dir: &Path, until: Option<f64>, existence_times: &[f64]) -> anyhow
         c.time,
     )?;
     let added = with_existence_times(&mut s, existence_times, Some(c.time))?;
+    if until.is_some() {
+        note_no_existence_after(&s, c.time);
+    }
     s.check_memory()?;
     // scenario.toml: the run as it now is (lengthened, more profile times), its stamps
     // with this resume's added.
@@ -340,6 +343,33 @@ pub fn resume(dir: &Path, until: Option<f64>, existence_times: &[f64]) -> anyhow
         particles: reopen("particles.csv", state.particles_len)?,
     };
     drive(model, state, writers, dir)
+}
+
+/// A run carried on with `--until` records no existence profile in the added time unless
+/// one of its times falls there: say so, and how to ask for one, since the profiles
+/// cannot be had afterwards (the recorder samples every step of each window).
+fn note_no_existence_after(s: &Scenario, from: f64) {
+    let (dt, end) = (s.numerics.dt, s.total_duration());
+    let times = &s.output.existence_times;
+    if times.iter().any(|&t| t > from && t <= end + 0.5 * dt) {
+        return;
+    }
+    let listed = times
+        .iter()
+        .map(|t| format!("{:.4}", t * 1e6))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let how = if window_opens(end, s.output.existence_window, dt) >= from {
+        format!("add --existence-times T1,T2,… (s) to record some, e.g. --existence-times {end:e}")
+    } else {
+        "the added time is shorter than output.existence_window, so none can be".to_string()
+    };
+    eprintln!(
+        "note: no existence profile falls between the checkpoint at {:.4} µs and the end at \
+         {:.4} µs (output.existence_times: [{listed}] µs); {how}",
+        from * 1e6,
+        end * 1e6,
+    );
 }
 
 /// Adds `times` (s) to the scenario's `output.existence_times`, each before the first
