@@ -582,4 +582,10 @@ impl Scenario {
     pub fn total_duration(&self) -> f64 {
         self.stage.iter().map(|s| s.duration).sum()
     }
+
+    /// Whether the run holds particles at all (a feed, or a list to start from).
+    pub fn has_particles(&self) -> bool {
+        self.particles.concentration > 0.0
+            || matches!(&self.particles.initial, InitialParticles::List(l) if !l.is_empty())
+    }
 }

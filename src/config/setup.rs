@@ -217,9 +217,7 @@ impl Setup {
             .filter(|&&t| t > end + 0.5 * sc.numerics.dt)
             .map(|t| format!("{:.4}", t * 1e6))
             .collect();
-        let has_particles = sc.particles.concentration > 0.0
-            || matches!(&sc.particles.initial, crate::config::InitialParticles::List(l) if !l.is_empty());
-        if !late.is_empty() && has_particles {
+        if !late.is_empty() && sc.has_particles() {
             lines.push(format!(
                 "existence        note: output.existence_times {} µs come after the run's end at \
                  {:.4} µs; they are written only if `foulsim resume DIR --until T` carries it on",

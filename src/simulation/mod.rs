@@ -351,7 +351,7 @@ pub fn resume(dir: &Path, until: Option<f64>, existence_times: &[f64]) -> anyhow
 fn note_no_existence_after(s: &Scenario, from: f64) {
     let (dt, end) = (s.numerics.dt, s.total_duration());
     let times = &s.output.existence_times;
-    if times.iter().any(|&t| t > from && t <= end + 0.5 * dt) {
+    if !s.has_particles() || times.iter().any(|&t| t > from && t <= end + 0.5 * dt) {
         return;
     }
     let listed = times
