@@ -526,6 +526,24 @@ fn print_summary(summary: &foulsim::simulation::Summary, dir: &std::path::Path) 
             summary.porosity_nominal, e.through, e.feed_side, e.permeate_side
         );
     }
+    if !summary.existence_readings.is_empty() {
+        println!(
+            "existence (fraction of the pores' cross-section): entrance face / feed layer's middle plane / feed layer's mean | pore centre | exit face / exit layer's middle plane / exit layer's mean"
+        );
+    }
+    for r in &summary.existence_readings {
+        println!(
+            "  t = {:>8.4} µs   {:.3} / {:.3} / {:.3} | {:.3} | {:.3} / {:.3} / {:.3}",
+            r.t * 1e6,
+            r.entrance,
+            r.feed_layer_middle,
+            r.feed_layer_mean,
+            r.pore_centre,
+            r.exit,
+            r.exit_layer_middle,
+            r.exit_layer_mean
+        );
+    }
     for st in &summary.stages {
         println!(
             "stage {:<14} J {:.4} → {:.4} m/s (max {:.4}), Rt at the end {:.4e} 1/m, mode: {}{}; the deposit grew most: {}",

@@ -16,6 +16,7 @@ use crate::config::setup::Setup;
 use crate::config::{parse_named_scenario, read_unchecked, ConfigError, Scenario};
 use crate::diagnostics::blocking_laws::{self, BlockingLaws};
 use crate::diagnostics::effective_area::{effective_area, EffectiveArea};
+use crate::diagnostics::existence::{ExistenceReadings, ExistenceTable};
 use crate::diagnostics::fouling::{
     classify, modes_at_earlier_ends, settled_start, smoothing_window, ModeAtEnd,
 };
@@ -204,6 +205,11 @@ pub struct Summary {
     /// Recomputed from `timeseries.csv` by every report: not read back.
     #[serde(skip_deserializing)]
     pub stages: Vec<StageSummary>,
+    /// Each profile of `existence.csv` read at the entrance, the first particle layers,
+    /// the pores' mid-length and the exit (diagnostics::existence::ExistenceReadings).
+    /// Recomputed by every report: not read back.
+    #[serde(skip_deserializing)]
+    pub existence_readings: Vec<ExistenceReadings>,
 }
 
 /// A number that may have been NaN or infinite when written: serde_json writes those as
@@ -312,6 +318,16 @@ pub fn finish(dir: &Path, mut summary: Summary) -> anyhow::Result<Summary> {
         st.effective_area_end = area_at(st.t_end);
     }
     summary.effective_area = areas.last().map(|a| a.1);
+    let ex = dir.join("existence.csv");
+    summary.existence_readings = if ex.exists() {
+        ExistenceTable::read(&ex)?.readings(
+            membrane.x0,
+            membrane.x1,
+            0.5 * scenario.particles.diameter,
+        )
+    } else {
+        Vec::new()
+    };
     if let Some(last) = rows.last() {
         // The end counts from the particles themselves where their rows are at hand (the
         // same rule as the run's; older runs' time series lack `exit_deposit`).
@@ -698,29 +714,24 @@ fn draw(
     // Existence profiles around the membrane.
     let ex = dir.join("existence.csv");
     if ex.exists() {
-        let mut rd = csv::Reader::from_path(&ex)?;
-        let names: Vec<String> = rd.headers()?.iter().skip(1).map(String::from).collect();
-        let mut cols: Vec<Vec<(f64, f64)>> = vec![Vec::new(); names.len()];
+        let table = ExistenceTable::read(&ex)?;
         let (x0, x1) = (
             s.membrane.center_x - 0.5 * s.membrane.thickness - 3.0 * s.particles.diameter,
             s.membrane.center_x + 0.5 * s.membrane.thickness + 2.0 * s.particles.diameter,
         );
-        for rec in rd.records() {
-            let rec = rec?;
-            let x: f64 = rec[0].parse()?;
-            if x < x0 || x > x1 {
-                continue;
-            }
-            for (k, c) in cols.iter_mut().enumerate() {
-                c.push((x * 1e6, rec[k + 1].parse()?));
-            }
-        }
-        if !names.is_empty() && cols[0].len() > 1 {
-            let v = names
+        let shown = table.x.iter().filter(|&&x| x >= x0 && x <= x1).count();
+        if !table.profiles.is_empty() && shown > 1 {
+            let v = table
+                .profiles
                 .iter()
-                .zip(cols)
-                .map(|(n, c)| {
-                    let t: f64 = n.trim_start_matches("t=").parse().unwrap_or(0.0);
+                .map(|(t, p)| {
+                    let c = table
+                        .x
+                        .iter()
+                        .zip(p)
+                        .filter(|(&x, _)| x >= x0 && x <= x1)
+                        .map(|(&x, &v)| (x * 1e6, v))
+                        .collect();
                     (format!("t = {:.2} µs", t * 1e6), c)
                 })
                 .collect();

@@ -221,6 +221,10 @@ fn report_redraws_plots_and_summary_from_the_files() {
         "output.every=1e-9",
         "--set",
         "stage.0.duration=6e-8",
+        "--set",
+        "output.existence_times=[2e-8,5e-8]",
+        "--set",
+        "output.existence_window=1e-8",
     ]);
     common::foulsim_ok(&args, &dir);
     let plots = [
@@ -284,8 +288,25 @@ fn report_redraws_plots_and_summary_from_the_files() {
         "deposited",
         "rejection",
         "effective_area",
+        "existence_readings",
     ] {
         assert_eq!(again[key], before[key], "{key}");
+    }
+    // A reading of each existence profile, at its time (diagnostics::existence).
+    let readings = again["existence_readings"].as_array().unwrap();
+    let at: Vec<f64> = readings.iter().map(|r| r["t"].as_f64().unwrap()).collect();
+    assert_eq!(at, [2e-8, 5e-8], "{readings:?}");
+    for r in readings {
+        for key in [
+            "entrance",
+            "feed_layer_middle",
+            "feed_layer_mean",
+            "pore_centre",
+            "exit",
+        ] {
+            let v = r[key].as_f64().unwrap();
+            assert!((0.0..=1.0).contains(&v), "{key} {v}");
+        }
     }
     // The effective pore area of a membrane with no particle on it is its porosity, to
     // the pixels along the pores' edges (diagnostics::effective_area: 2πa × √2 s over

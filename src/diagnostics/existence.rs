@@ -78,6 +78,73 @@ pub fn existence_profile(
     p
 }
 
+/// A profile read at the places the paper's text quotes (§3.2: "the entrance", "the
+/// exit", "the inside center of the pore"), each a bin of the profile, or a mean of bins.
+/// A sphere resting on a face touches it at a point, so the bin at the face sees the
+/// first layer's edges only; that layer's middle plane is one radius out, and its mean
+/// over one diameter is the layer's material per volume. All are fractions of the pores'
+/// projected cross-section, as P(x) is.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct ExistenceReadings {
+    /// The profile's time, s.
+    pub t: f64,
+    /// The bin just outside the feed face (its centre within one bin of the face).
+    pub entrance: f64,
+    /// The feed side's first particle layer: the bin one radius out from the face, and
+    /// the mean of the bins within one diameter of it.
+    pub feed_layer_middle: f64,
+    pub feed_layer_mean: f64,
+    /// The bin at the pores' mid-length.
+    pub pore_centre: f64,
+    /// The bin just outside the permeate face, and the exit's first layer as the feed's.
+    pub exit: f64,
+    pub exit_layer_middle: f64,
+    pub exit_layer_mean: f64,
+}
+
+/// Reads profile `p` (P at bin centres `x`, m, ascending) at the places of
+/// [`ExistenceReadings`], for a membrane from `x0` to `x1` and particles of radius `a`.
+/// NaN where the profile holds no such bin.
+pub fn existence_readings(
+    t: f64,
+    x: &[f64],
+    p: &[f64],
+    x0: f64,
+    x1: f64,
+    a: f64,
+) -> ExistenceReadings {
+    let nearest = |at: f64| {
+        x.iter()
+            .zip(p)
+            .min_by(|u, v| (u.0 - at).abs().total_cmp(&(v.0 - at).abs()))
+            .map_or(f64::NAN, |(_, &v)| v)
+    };
+    let mean = |lo: f64, hi: f64| {
+        let (sum, n) = x
+            .iter()
+            .zip(p)
+            .filter(|(&xi, _)| xi > lo && xi < hi)
+            .fold((0.0, 0usize), |(s, n), (_, &v)| (s + v, n + 1));
+        if n > 0 {
+            sum / n as f64
+        } else {
+            f64::NAN
+        }
+    };
+    let outside =
+        |bins: &mut dyn Iterator<Item = (&f64, &f64)>| bins.next().map_or(f64::NAN, |(_, &v)| v);
+    ExistenceReadings {
+        t,
+        entrance: outside(&mut x.iter().zip(p).rev().filter(|(&xi, _)| xi < x0)),
+        feed_layer_middle: nearest(x0 - a),
+        feed_layer_mean: mean(x0 - 2.0 * a, x0),
+        pore_centre: nearest(0.5 * (x0 + x1)),
+        exit: outside(&mut x.iter().zip(p).filter(|(&xi, _)| xi > x1)),
+        exit_layer_middle: nearest(x1 + a),
+        exit_layer_mean: mean(x1, x1 + 2.0 * a),
+    }
+}
+
 /// The time after which a step belongs to the window of length `window` ending at `tk`
 /// (steps dt apart): the window takes the steps with t > this and t ≤ tk + dt/2, the
 /// window/dt steps of (tk − window, tk].
@@ -172,6 +239,50 @@ impl ExistenceRecorder {
     }
 }
 
+/// `existence.csv` read back: the bin centres x (m) and, per column, its time (s) and
+/// profile.
+pub struct ExistenceTable {
+    pub x: Vec<f64>,
+    pub profiles: Vec<(f64, Vec<f64>)>,
+}
+
+impl ExistenceTable {
+    pub fn read(path: &std::path::Path) -> anyhow::Result<ExistenceTable> {
+        use anyhow::Context;
+        let mut rd = csv::Reader::from_path(path)?;
+        let times = rd
+            .headers()?
+            .iter()
+            .skip(1)
+            .map(|h| {
+                h.trim_start_matches("t=")
+                    .parse::<f64>()
+                    .with_context(|| format!("{}: column {h:?}, expected t=<s>", path.display()))
+            })
+            .collect::<anyhow::Result<Vec<f64>>>()?;
+        let mut table = ExistenceTable {
+            x: Vec::new(),
+            profiles: times.into_iter().map(|t| (t, Vec::new())).collect(),
+        };
+        for rec in rd.records() {
+            let rec = rec?;
+            table.x.push(rec[0].parse()?);
+            for (k, (_, p)) in table.profiles.iter_mut().enumerate() {
+                p.push(rec[k + 1].parse()?);
+            }
+        }
+        Ok(table)
+    }
+
+    /// Each profile read at the places of [`ExistenceReadings`].
+    pub fn readings(&self, x0: f64, x1: f64, a: f64) -> Vec<ExistenceReadings> {
+        self.profiles
+            .iter()
+            .map(|(t, p)| existence_readings(*t, &self.x, p, x0, x1, a))
+            .collect()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -219,6 +330,35 @@ mod tests {
             .filter(|&t| rec.in_window(tk, t, dt))
             .count();
         assert_eq!(n, 250);
+    }
+
+    #[test]
+    fn readings_of_a_sphere_resting_on_each_face_over_the_pore() {
+        // One 3d pore (R = 150 nm) in a 400 nm section, the membrane from 600 to 1000 nm,
+        // a 50 nm sphere touching each face on the pore's axis; bins of 1 nm.
+        let (big_r, a, h) = (150e-9, 50e-9, 1e-9);
+        let (x0, x1) = (600e-9, 1000e-9);
+        let m = MembraneGeometry::new(x0, x1, big_r, [1, 1], [400e-9, 400e-9]);
+        let on = |x| Particle::new(0, a, 1.0, [x, 200e-9, 200e-9], [0.0; 3]);
+        let p = existence_profile(&[on(x0 - a), on(x1 + a)], &m, h, 1600);
+        let x: Vec<f64> = (0..1600).map(|i| (i as f64 + 0.5) * h).collect();
+        let r = existence_readings(2e-6, &x, &p, x0, x1, a);
+        let full = (a / big_r).powi(2);
+        // The middle plane (0.5 nm off the sphere's centre): π(a² − ¼h²)/πR².
+        let middle = (a * a - 0.25 * h * h) / (big_r * big_r);
+        assert_relative_eq!(r.feed_layer_middle, middle, max_relative = 1e-9);
+        assert_relative_eq!(r.exit_layer_middle, middle, max_relative = 1e-9);
+        // Over one diameter a sphere's mean cross-section is two thirds of its largest;
+        // the midpoint rule on 100 bins errs by (h/2a)²/2 of it.
+        assert_relative_eq!(r.feed_layer_mean, 2.0 / 3.0 * full, max_relative = 1e-3);
+        assert_relative_eq!(r.exit_layer_mean, 2.0 / 3.0 * full, max_relative = 1e-3);
+        // At the face bin, 0.5 nm from the touching point: π(a² − (a − ½h)²)/πR².
+        let edge = (a * a - (a - 0.5 * h).powi(2)) / (big_r * big_r);
+        assert_relative_eq!(r.entrance, edge, max_relative = 1e-9);
+        assert_relative_eq!(r.exit, edge, max_relative = 1e-9);
+        assert!(r.entrance < 0.02 * full);
+        assert_eq!(r.pore_centre, 0.0);
+        assert_eq!(r.t, 2e-6);
     }
 
     #[test]
