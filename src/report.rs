@@ -258,13 +258,7 @@ pub fn finish(dir: &Path, mut summary: Summary) -> anyhow::Result<Summary> {
     // The whole |D| Lx drops across the membrane and its deposit (DESIGN.md §2).
     let tmp0 = scenario.drive.pressure_gradient.abs() * scenario.domain.length[0];
     let mu = scenario.fluid.viscosity;
-    // The flow's own start-up (from rest, and after each change of pressure) is left out
-    // of the stage analysis: as long as the clean flow took to become steady.
-    let settle = if summary.j0_time > 0.0 {
-        summary.j0_time
-    } else {
-        0.2e-6
-    };
+    let settle = settle_time(&summary);
     let (stages, curvature) = stage_summaries(&scenario, &rows, tmp0, mu, settle);
     summary.stages = stages;
     let mut w = csv::Writer::from_path(dir.join("rt_curvature.csv"))?;
@@ -475,6 +469,30 @@ fn stage_span(rows: &[Row], st: &StageSummary) -> (usize, usize) {
     (first, n)
 }
 
+/// The flow's own start-up (from rest, and after each change of pressure), left out of
+/// the stage analysis: as long as the clean flow took to become steady.
+fn settle_time(summary: &Summary) -> f64 {
+    if summary.j0_time > 0.0 {
+        summary.j0_time
+    } else {
+        0.2e-6
+    }
+}
+
+/// One stage's Rt = ΔP/(μ J̄) against t (µs) from the end of its start-up on, the rows
+/// the stage analysis reads. Over the flow's turn after a backwash J̄ passes near zero,
+/// and ΔP/(μ J̄) there is no resistance: drawn, it would set the plot's scale.
+fn settled_resistance(rows: &[Row], st: &StageSummary, settle: f64) -> Vec<(f64, f64)> {
+    let (first, n) = stage_span(rows, st);
+    let stage_rows = &rows[first..first + n];
+    let t: Vec<f64> = stage_rows.iter().map(|r| r.t).collect();
+    let skip = settled_start(&t, st.t_start, st.t_end - st.t_start, settle);
+    stage_rows[skip..]
+        .iter()
+        .map(|r| (r.t * 1e6, r.resistance_mean))
+        .collect()
+}
+
 /// The stage analysis of diagnostics::fouling on Rt = ΔP/(μ J̄), J̄ the interval mean.
 fn stage_summaries(
     s: &Scenario,
@@ -644,7 +662,14 @@ fn draw(
         "Total resistance Rt = ΔP/(μJ) (paper Fig. 4)",
         "t (µs)",
         "Rt (1/m)",
-        per_stage(&|r, _| (r.t * 1e6, r.resistance_mean)),
+        summary
+            .stages
+            .iter()
+            .map(|st| {
+                let pts = settled_resistance(rows, st, settle_time(summary));
+                (st.name.clone(), pts)
+            })
+            .collect(),
     )?;
     plot(
         "normalized_flux.png",
@@ -1039,6 +1064,46 @@ mod tests {
             (20.0, 20.0, 40.0)
         );
         assert_eq!((st[0].j_max, st[1].j_max), (1.0, 3.0));
+    }
+
+    /// The Rt plot leaves out each stage's start-up, as the stage analysis does: after a
+    /// backwash the first interval's mean flux is near zero while the flow turns.
+    #[test]
+    fn the_rt_plot_leaves_out_the_flows_turn_after_a_backwash() {
+        let mut s = Scenario::default();
+        s.output.every = 1.0;
+        s.numerics.dt = 1.0;
+        let stage = |name: &str, pressure_factor| crate::config::Stage {
+            name: name.into(),
+            duration: 10.0,
+            pressure_factor,
+            feed: pressure_factor > 0.0,
+        };
+        s.stage = vec![stage("backwash", -8.0), stage("filtration", 1.0)];
+        let rows: Vec<Row> = (0..20)
+            .map(|i| {
+                let (stage, j) = match i {
+                    0..10 => ("backwash", -8.0),
+                    10 => ("filtration", 1e-3),
+                    _ => ("filtration", 1.0),
+                };
+                Row {
+                    t: f64::from(i + 1),
+                    stage: stage.into(),
+                    flux_mean: j,
+                    resistance_mean: 1.0 / j,
+                    ..Row::default()
+                }
+            })
+            .collect();
+        let (st, _) = stage_summaries(&s, &rows, 1.0, 1.0, 1.5);
+        let curve = settled_resistance(&rows, &st[1], 1.5);
+        // The stage begins at t = 10; its first row (t = 11) is within the start-up.
+        assert_eq!(curve.len(), 9, "{curve:?}");
+        assert!((curve[0].0 - 12e6).abs() < 1e-3, "{curve:?}");
+        assert!(curve.iter().all(|p| p.1 == 1.0), "{curve:?}");
+        // With no start-up to leave out, the turn's row is drawn.
+        assert_eq!(settled_resistance(&rows, &st[1], 0.0).len(), 10);
     }
 
     /// A stage runs a whole number of steps (10.4 at dt = 1: ten), so the stages' ends
