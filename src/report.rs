@@ -313,15 +313,14 @@ pub fn finish(dir: &Path, mut summary: Summary) -> anyhow::Result<Summary> {
     }
     summary.effective_area = areas.last().map(|a| a.1);
     let ex = dir.join("existence.csv");
-    summary.existence_readings = if ex.exists() {
-        ExistenceTable::read(&ex)?.readings(
-            membrane.x0,
-            membrane.x1,
-            0.5 * scenario.particles.diameter,
-        )
+    let existence = if ex.exists() {
+        Some(ExistenceTable::read(&ex)?)
     } else {
-        Vec::new()
+        None
     };
+    summary.existence_readings = existence.as_ref().map_or_else(Vec::new, |table| {
+        table.readings(membrane.x0, membrane.x1, 0.5 * scenario.particles.diameter)
+    });
     if let Some(last) = rows.last() {
         // The end counts from the particles themselves where their rows are at hand (the
         // same rule as the run's; older runs' time series lack `exit_deposit`).
@@ -353,7 +352,16 @@ pub fn finish(dir: &Path, mut summary: Summary) -> anyhow::Result<Summary> {
     // NaN is not JSON: serde_json writes null for it.
     std::fs::write(dir.join("summary.json"), text)?;
     // A plot that cannot be drawn must not cost the run its summary.
-    if let Err(e) = draw(dir, &scenario, &rows, &frames, &areas, &summary) {
+    let drawn = draw(
+        dir,
+        &scenario,
+        &rows,
+        &frames,
+        &areas,
+        existence.as_ref(),
+        &summary,
+    );
+    if let Err(e) = drawn {
         eprintln!(
             "warning: the plots in {}: {e:#}",
             dir.join("plots").display()
@@ -619,6 +627,7 @@ fn draw(
     rows: &[Row],
     frames: &[Frame],
     areas: &[(f64, EffectiveArea)],
+    existence: Option<&ExistenceTable>,
     summary: &Summary,
 ) -> anyhow::Result<()> {
     let plots = dir.join("plots");
@@ -737,9 +746,7 @@ fn draw(
         )?;
     }
     // Existence profiles around the membrane.
-    let ex = dir.join("existence.csv");
-    if ex.exists() {
-        let table = ExistenceTable::read(&ex)?;
+    if let Some(table) = existence {
         let (x0, x1) = (
             s.membrane.center_x - 0.5 * s.membrane.thickness - 3.0 * s.particles.diameter,
             s.membrane.center_x + 0.5 * s.membrane.thickness + 2.0 * s.particles.diameter,

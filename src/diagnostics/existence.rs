@@ -131,15 +131,14 @@ pub fn existence_readings(
             f64::NAN
         }
     };
-    let outside =
-        |bins: &mut dyn Iterator<Item = (&f64, &f64)>| bins.next().map_or(f64::NAN, |(_, &v)| v);
+    let value = |bin: Option<(&f64, &f64)>| bin.map_or(f64::NAN, |(_, &v)| v);
     ExistenceReadings {
         t,
-        entrance: outside(&mut x.iter().zip(p).rev().filter(|(&xi, _)| xi < x0)),
+        entrance: value(x.iter().zip(p).rev().find(|(&xi, _)| xi < x0)),
         feed_layer_middle: nearest(x0 - a),
         feed_layer_mean: mean(x0 - 2.0 * a, x0),
         pore_centre: nearest(0.5 * (x0 + x1)),
-        exit: outside(&mut x.iter().zip(p).filter(|(&xi, _)| xi > x1)),
+        exit: value(x.iter().zip(p).find(|(&xi, _)| xi > x1)),
         exit_layer_middle: nearest(x1 + a),
         exit_layer_mean: mean(x1, x1 + 2.0 * a),
     }
