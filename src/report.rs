@@ -9,6 +9,7 @@
 use std::path::Path;
 
 use anyhow::Context;
+use plotters::style::colors::colormaps::{ColorMap, ViridisRGB};
 use plotters::style::RGBColor;
 use serde::{Deserialize, Serialize};
 
@@ -621,6 +622,17 @@ const COLORS: [RGBColor; 10] = [
     RGBColor(188, 189, 34),
 ];
 
+/// The colour of curve `k` of `n`: the ten of `COLORS` while they last; beyond ten (an
+/// existence plot of twelve times, say) an even walk along viridis in the curves' order,
+/// stopping short of its pale yellow end, so that no two curves share a colour.
+fn curve_color(k: usize, n: usize) -> RGBColor {
+    if n <= COLORS.len() {
+        COLORS[k]
+    } else {
+        ViridisRGB.get_color(0.9 * k as f32 / (n - 1) as f32)
+    }
+}
+
 fn draw(
     dir: &Path,
     s: &Scenario,
@@ -654,7 +666,7 @@ fn draw(
             .map(|(k, (n, p))| Series {
                 label: n,
                 points: p.clone(),
-                color: COLORS[k % COLORS.len()],
+                color: curve_color(k, v.len()),
             })
             .collect();
         line_plot(&plots.join(name), title, xl, yl, &ser, false)
@@ -870,6 +882,23 @@ fn draw_particle_pictures(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Up to ten curves keep the ten listed colours in order; twelve existence times (the
+    /// paper-length runs' list) get twelve different colours, not the first two again.
+    #[test]
+    fn more_curves_than_listed_colours_share_none() {
+        assert_eq!(curve_color(0, 10), COLORS[0]);
+        assert_eq!(curve_color(9, 10), COLORS[9]);
+        let twelve: Vec<RGBColor> = (0..12).map(|k| curve_color(k, 12)).collect();
+        for i in 0..12 {
+            for j in 0..i {
+                assert_ne!(
+                    twelve[i], twelve[j],
+                    "curves {j} and {i} of 12 share a colour"
+                );
+            }
+        }
+    }
 
     /// Two stages of one name (a filtration before and after a backwash) each get their
     /// own rows, by their time spans; the volumes restart at each stage's start.
