@@ -119,7 +119,7 @@ pub struct Numerics {
     pub lubrication_min_gap: f64,
     /// Also add the tangential near-field lubrication (the logarithmic sliding resistance
     /// the grid misses below a cell; `particles::lubrication`). Default false: the paper
-    /// and DESIGN.md take the normal component only; docs/filtration.md gives what it
+    /// and DESIGN.md take the normal component only; docs/results.md gives what it
     /// changes.
     pub tangential_lubrication: bool,
     /// The gap ε_t the smoothed profiles add to a sliding gap, in cells, for the
@@ -131,7 +131,8 @@ pub struct Numerics {
     /// (`particles::surface_lubrication`): the force acts on the surfaces' relative
     /// velocity and gives torques, so a sphere rolling along a wall and two spheres
     /// rolling on each other are resisted as the exact solutions are. Default false
-    /// (translation only, as the runs in docs/filtration.md were made).
+    /// (translation only; the runs of docs/results.md with "all the near-contact laws" turn
+    /// it on).
     pub tangential_lubrication_rotation: bool,
     /// A run stops as unstable when the advective CFL number max|v| dt / h exceeds this.
     pub max_cfl: f64,
