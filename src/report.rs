@@ -38,6 +38,9 @@ pub struct StageSummary {
     /// Start of the stage and its last output row, s.
     pub t_start: f64,
     pub t_end: f64,
+    /// The first output row the stage analysis reads, after the flow's start-up, s: the
+    /// figures below (and the Rt plot) are of the rows from it to `t_end`.
+    pub t_settled: f64,
     /// Interval-mean flux at the stage's first output row after the flow's start-up (see
     /// `finish`) and at its last, and its largest after the start-up (the J0 of the
     /// paper's Fig. 15; in a backwash, the largest reverse flux: the most negative), m/s.
@@ -488,16 +491,15 @@ fn settle_time(summary: &Summary) -> f64 {
     }
 }
 
-/// One stage's Rt = ΔP/(μ J̄) against t (µs) from the end of its start-up on, the rows
-/// the stage analysis reads. Over the flow's turn after a backwash J̄ passes near zero,
-/// and ΔP/(μ J̄) there is no resistance: drawn, it would set the plot's scale.
-fn settled_resistance(rows: &[Row], st: &StageSummary, settle: f64) -> Vec<(f64, f64)> {
+/// One stage's Rt = ΔP/(μ J̄) against t (µs) from the end of its start-up on: the rows
+/// the stage analysis reads, from `t_settled`. Over the flow's turn after a backwash J̄
+/// passes near zero, and ΔP/(μ J̄) there is no resistance: drawn, it would set the plot's
+/// scale.
+fn settled_resistance(rows: &[Row], st: &StageSummary) -> Vec<(f64, f64)> {
     let (first, n) = stage_span(rows, st);
-    let stage_rows = &rows[first..first + n];
-    let t: Vec<f64> = stage_rows.iter().map(|r| r.t).collect();
-    let skip = settled_start(&t, st.t_start, st.t_end - st.t_start, settle);
-    stage_rows[skip..]
+    rows[first..first + n]
         .iter()
+        .filter(|r| r.t >= st.t_settled)
         .map(|r| (r.t * 1e6, r.resistance_mean))
         .collect()
 }
@@ -562,6 +564,7 @@ fn stage_summaries(
             pressure_factor: stage.pressure_factor,
             t_start: t_begin,
             t_end: last.t,
+            t_settled: part[0].t,
             j_start: part[0].flux_mean,
             j_end: last.flux_mean,
             j_max: {
@@ -686,10 +689,7 @@ fn draw(
         summary
             .stages
             .iter()
-            .map(|st| {
-                let pts = settled_resistance(rows, st, settle_time(summary));
-                (st.name.clone(), pts)
-            })
+            .map(|st| (st.name.clone(), settled_resistance(rows, st)))
             .collect(),
     )?;
     plot(
@@ -1133,13 +1133,44 @@ mod tests {
             })
             .collect();
         let (st, _) = stage_summaries(&s, &rows, 1.0, 1.0, 1.5);
-        let curve = settled_resistance(&rows, &st[1], 1.5);
+        let curve = settled_resistance(&rows, &st[1]);
         // The stage begins at t = 10; its first row (t = 11) is within the start-up.
         assert_eq!(curve.len(), 9, "{curve:?}");
         assert!((curve[0].0 - 12e6).abs() < 1e-3, "{curve:?}");
         assert!(curve.iter().all(|p| p.1 == 1.0), "{curve:?}");
         // With no start-up to leave out, the turn's row is drawn.
-        assert_eq!(settled_resistance(&rows, &st[1], 0.0).len(), 10);
+        let (st, _) = stage_summaries(&s, &rows, 1.0, 1.0, 0.0);
+        assert_eq!(settled_resistance(&rows, &st[1]).len(), 10);
+    }
+
+    /// A run stopped 4 µs into a 10 µs stage: the start-up the analysis leaves out is
+    /// bounded by the stage's duration (2.5 of its 4 rows' span), not by the rows it has
+    /// (which would bound it at 2), and the Rt plot starts where the analysis does.
+    #[test]
+    fn the_rt_plot_starts_where_a_cut_short_stages_analysis_does() {
+        let mut s = Scenario::default();
+        s.output.every = 1.0;
+        s.numerics.dt = 1.0;
+        s.stage = vec![crate::config::Stage {
+            name: "filtration".into(),
+            duration: 10.0,
+            pressure_factor: 1.0,
+            feed: true,
+        }];
+        let rows: Vec<Row> = (1..=4)
+            .map(|i| Row {
+                t: f64::from(i),
+                stage: "filtration".into(),
+                flux_mean: 1.0 / f64::from(i),
+                resistance_mean: f64::from(i),
+                ..Row::default()
+            })
+            .collect();
+        let (st, _) = stage_summaries(&s, &rows, 1.0, 1.0, 2.5);
+        assert_eq!(st[0].t_settled, 3.0);
+        assert!((st[0].j_start - 1.0 / 3.0).abs() < 1e-12);
+        let curve = settled_resistance(&rows, &st[0]);
+        assert_eq!(curve, vec![(3e6, 3.0), (4e6, 4.0)]);
     }
 
     /// A stage runs a whole number of steps (10.4 at dt = 1: ten), so the stages' ends
