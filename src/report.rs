@@ -38,8 +38,10 @@ pub struct StageSummary {
     /// Start of the stage and its last output row, s.
     pub t_start: f64,
     pub t_end: f64,
-    /// The first output row the stage analysis reads, after the flow's start-up, s: the
-    /// figures below (and the Rt plot) are of the rows from it to `t_end`.
+    /// The first output row the stage analysis reads, after the flow's start-up, s: most
+    /// figures below (not `mode_at_earlier_ends`, which reads each shorter stage's own
+    /// start-up, nor `effective_area_start`, at `t_start`) and the Rt plot are of the rows
+    /// from it to `t_end`.
     pub t_settled: f64,
     /// Interval-mean flux at the stage's first output row after the flow's start-up (see
     /// `finish`) and at its last, and its largest after the start-up (the J0 of the
@@ -625,9 +627,9 @@ const COLORS: [RGBColor; 10] = [
     RGBColor(188, 189, 34),
 ];
 
-/// The colour of curve `k` of `n`: the ten of `COLORS` while they last; beyond ten (an
-/// existence plot of twelve times, say) an even walk along viridis in the curves' order,
-/// stopping short of its pale yellow end, so that no two curves share a colour.
+/// The colour of curve `k` of `n`: up to ten curves, `COLORS` in order; more than ten (an
+/// existence plot of twelve times, say), every curve on an even walk along viridis in the
+/// curves' order, stopping short of its pale yellow end, so that no two share a colour.
 fn curve_color(k: usize, n: usize) -> RGBColor {
     if n <= COLORS.len() {
         COLORS[k]
