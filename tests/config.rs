@@ -273,8 +273,24 @@ fn values_that_cannot_mean_what_was_asked_are_refused() {
             "drive.pressure_gradient",
             "nonzero",
         ),
-        // The stability bound itself bounded.
-        ("[numerics]\nmax_cfl = 1e6\n", "numerics.max_cfl", "(0, 1]"),
+        // The stability bound itself bounded: above 1 by the advection's von Neumann
+        // limit √(2 ν dt/h²), 2.546 at d/9 and 0.4 ns in water, 1.131 at d/4.
+        (
+            "[numerics]\nmax_cfl = 1e6\n",
+            "numerics.max_cfl",
+            "(0, 2.546]",
+        ),
+        (
+            "[numerics]\nmax_cfl = 1.5\ncells_per_diameter = 4\n",
+            "numerics.max_cfl",
+            "(0, 1.131]: above 1 the explicit advection is stable only while CFL² ≤ 2 ν dt/h²",
+        ),
+        // On a grid whose limit is below 1, 1 is still allowed, as before.
+        (
+            "[numerics]\nmax_cfl = 1.01\ncells_per_diameter = 2\n",
+            "numerics.max_cfl",
+            "(0, 1.000]",
+        ),
         // Beyond random sequential addition's jamming, placement cannot succeed.
         (
             "[particles]\nconcentration = 0.45\n",

@@ -9,12 +9,14 @@ use foulsim::operators::relative_divergence;
 #[test]
 fn builtins_step_and_stay_divergence_free() {
     for (name, _, _) in BUILTINS {
-        // Without the noise: the pores' fluxes are then equal by symmetry.
+        // Without the noise: the pores' fluxes are then equal by symmetry. A CFL bound of
+        // 1, which every grid allows: paper-backwash's 1.5 is above d/4's stability limit.
         let s = load_scenario(
             name,
             &[
                 "numerics.cells_per_diameter=4".into(),
                 "fluid.thermal_fluctuations=false".into(),
+                "numerics.max_cfl=1.0".into(),
             ],
         )
         .unwrap();

@@ -238,13 +238,6 @@ impl Scenario {
             0.5,
             "a fraction of the radius in [1e-6, 0.5]",
         )?;
-        in_range(
-            "numerics.max_cfl",
-            n.max_cfl,
-            f64::MIN_POSITIVE,
-            1.0,
-            "an advective CFL bound in (0, 1] (the explicit advection is unstable beyond 1)",
-        )?;
 
         let f = &self.fluid;
         positive("fluid.density", f.density, "kg/m³")?;
@@ -324,6 +317,24 @@ impl Scenario {
         }
 
         let h = p.diameter / f64::from(n.cells_per_diameter);
+        // Forward-Euler central advection is held stable by the Crank–Nicolson viscosity
+        // alone: von Neumann gives |G|² = ((1 − Dk)² + C² k(2 − k)) / (1 + Dk)² with
+        // k = 1 − cos θ, D = ν dt/h², so |G| ≤ 1 for every mode while C² ≤ 2D. A bound up
+        // to 1 stays allowed as before; above 1, only up to that limit (2.55 at d/9 and
+        // 0.4 ns in water, 1.70 at d/6), which a backwash through a cleared pore needs.
+        let cfl_limit = (2.0 * f.viscosity / f.density * n.dt / (h * h)).sqrt();
+        let cfl_bound = cfl_limit.max(1.0);
+        in_range(
+            "numerics.max_cfl",
+            n.max_cfl,
+            f64::MIN_POSITIVE,
+            cfl_bound,
+            &format!(
+                "an advective CFL bound in (0, {cfl_bound:.3}]: above 1 the explicit \
+                 advection is stable only while CFL² ≤ 2 ν dt/h², {:.3}² at this grid and step",
+                cfl_limit
+            ),
+        )?;
         let axes = ["x", "y", "z"];
         for (a, &len) in self.domain.length.iter().enumerate() {
             let key = format!("domain.length[{a}] ({})", axes[a]);
