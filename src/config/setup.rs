@@ -94,7 +94,7 @@ impl Setup {
         let scales = Scales {
             h,
             nu,
-            viscous_cfl: nu * n.dt / (h * h),
+            viscous_cfl: scenario.viscous_cfl(),
             transmembrane_pressure: tmp,
             debye_length: debye,
             kappa_a: 0.5 * scenario.particles.diameter / debye,

@@ -105,6 +105,13 @@ impl Scenario {
         let h = self.particles.diameter / f64::from(self.numerics.cells_per_diameter);
         self.domain.length.iter().map(|l| (l / h).round()).product()
     }
+
+    /// The viscous CFL number ν dt/h² of the grid and step (`Setup`'s scales print it; the
+    /// advection's stability limit below is √2 times its root).
+    pub fn viscous_cfl(&self) -> f64 {
+        let h = self.particles.diameter / f64::from(self.numerics.cells_per_diameter);
+        self.fluid.viscosity / self.fluid.density * self.numerics.dt / (h * h)
+    }
 }
 
 /// The memory this process may use, bytes: Linux's MemTotal, or a cgroup v2 limit
@@ -322,7 +329,7 @@ impl Scenario {
         // k = 1 − cos θ, D = ν dt/h², so |G| ≤ 1 for every mode while C² ≤ 2D. A bound up
         // to 1 stays allowed as before; above 1, only up to that limit (2.55 at d/9 and
         // 0.4 ns in water, 1.70 at d/6), which a backwash through a cleared pore needs.
-        let cfl_limit = (2.0 * f.viscosity / f.density * n.dt / (h * h)).sqrt();
+        let cfl_limit = (2.0 * self.viscous_cfl()).sqrt();
         let cfl_bound = cfl_limit.max(1.0);
         in_range(
             "numerics.max_cfl",
