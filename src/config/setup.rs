@@ -249,8 +249,50 @@ impl Setup {
                 ));
             }
         }
+        let rounded = rounded_to_steps(sc);
+        if !rounded.is_empty() {
+            lines.push(format!(
+                "steps            note: {} not a whole number of steps of numerics.dt = {:.4} ns; \
+                 the run rounds each to the nearest",
+                rounded.join(", "),
+                sc.numerics.dt * 1e9
+            ));
+        }
         lines.join("\n")
     }
+}
+
+/// The times the run counts in whole steps (`simulation::steps_of`) that are not a whole
+/// number of `numerics.dt`, each as `key = given µs → steps, stepped µs`: a stage then
+/// lasts, and rows, snapshots and checkpoints then come, at the stepped times.
+fn rounded_to_steps(sc: &Scenario) -> Vec<String> {
+    let dt = sc.numerics.dt;
+    let o = &sc.output;
+    let stages = sc
+        .stage
+        .iter()
+        .enumerate()
+        .map(|(k, st)| (format!("stage.{k}.duration"), st.duration));
+    [
+        ("output.every".to_string(), o.every),
+        ("output.snapshot_every".to_string(), o.snapshot_every),
+        ("output.checkpoint_every".to_string(), o.checkpoint_every),
+    ]
+    .into_iter()
+    .chain(stages)
+    .filter_map(|(key, t)| {
+        let n = crate::simulation::steps_of(t, dt);
+        let stepped = n as f64 * dt;
+        // Far above the rounding of n · dt, far below a step.
+        ((stepped - t).abs() > 1e-6 * dt).then(|| {
+            format!(
+                "{key} = {:.6} µs → {n} steps, {:.6} µs",
+                t * 1e6,
+                stepped * 1e6
+            )
+        })
+    })
+    .collect()
 }
 
 #[cfg(test)]
@@ -294,6 +336,30 @@ mod tests {
             staged.contains("stage `rest` (0.0200 µs) shorter than output.every")
                 && !staged.contains("`f`"),
             "{staged}"
+        );
+    }
+
+    /// A time the run counts in steps but given between two steps is named with the
+    /// steps it gets; the built-in scenarios' times are whole steps and get no note.
+    #[test]
+    fn a_time_between_two_steps_is_noted_with_the_steps_it_gets() {
+        let at = |name: &str, sets: &[&str]| {
+            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            Setup::new(crate::config::load_scenario(name, &sets).unwrap()).describe(0.44)
+        };
+        for name in ["demo", "paper-dm3", "paper-backwash"] {
+            assert!(!at(name, &[]).contains("whole number of steps"), "{name}");
+        }
+        // The demo's dt is 0.4 ns: 0.0501 µs is 125.25 steps, run as 125.
+        let off = at(
+            "demo",
+            &["output.every=0.0501e-6", "stage.0.duration=1.0003e-6"],
+        );
+        assert!(
+            off.contains("output.every = 0.050100 µs → 125 steps, 0.050000 µs")
+                && off.contains("stage.0.duration = 1.000300 µs → 2501 steps, 1.000400 µs")
+                && !off.contains("output.snapshot_every"),
+            "{off}"
         );
     }
 }
