@@ -311,11 +311,13 @@ pub fn finish(dir: &Path, mut summary: Summary) -> anyhow::Result<Summary> {
         ])?;
     }
     w.flush()?;
+    // The rows' interval as the run steps it.
+    let every = crate::simulation::stepped(scenario.output.every, scenario.numerics.dt);
     let area_at = |t: f64| {
         areas
             .iter()
             .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
-            .filter(|a| (a.0 - t).abs() <= 1.01 * scenario.output.every)
+            .filter(|a| (a.0 - t).abs() <= 1.01 * every)
             .map(|a| a.1)
     };
     for st in &mut summary.stages {
@@ -505,6 +507,8 @@ fn stage_summaries(
     let mut curvature = Vec::new();
     let mut start = 0;
     let mut stage_end = 0.0;
+    // The rows' interval as the run steps it (`output.every` where that is whole steps).
+    let every = crate::simulation::stepped(s.output.every, s.numerics.dt);
     for (k, stage) in s.stage.iter().enumerate() {
         let stage_begin = stage_end;
         // A stage's rows by its name and, but for the last (which `resume --until` may
@@ -536,10 +540,11 @@ fn stage_summaries(
         // sooner (a stage boundary off the output grid: rows are written every
         // `output.every` of steps from the run's start, and at each stage's last step):
         // then where the steps' sum puts it.
-        let t_begin = if first.t - s.output.every < stage_begin - 0.5 * s.numerics.dt {
+        // (Never before the run's start: a stepped interval can put it a rounding below.)
+        let t_begin = if first.t - every < stage_begin - 0.5 * s.numerics.dt {
             stage_begin
         } else {
-            first.t - s.output.every
+            (first.t - every).max(0.0)
         };
         let tmp = tmp0 * stage.pressure_factor;
         let t_all: Vec<f64> = all.iter().map(|r| r.t).collect();
@@ -547,12 +552,12 @@ fn stage_summaries(
         let skip = settled_start(&t_all, t_begin, stage.duration, settle);
         let part = &all[skip..];
         let (t, rt) = (&t_all[skip..], &rt_all[skip..]);
-        let window = smoothing_window(stage.duration, s.output.every);
+        let window = smoothing_window(stage.duration, every);
         let shape = classify(t, rt, window, stage.pressure_factor);
         let last = part.last().expect("non-empty");
         let mode_at_earlier_ends = if stage.pressure_factor > 0.0 {
             let ends = [1.0, 2.0].map(|k| last.t - k * window);
-            let (every, pf) = (s.output.every, stage.pressure_factor);
+            let pf = stage.pressure_factor;
             modes_at_earlier_ends(&t_all, &rt_all, t_begin, every, settle, pf, &ends)
         } else {
             Vec::new()
@@ -977,6 +982,28 @@ mod tests {
         let (st, _) = stage_summaries(&s, &rows, 1.0, 1.0, 0.0);
         assert_eq!((st[0].rows.clone(), st[0].t_start), (0..3, 0.0));
         assert_eq!((st[1].rows.clone(), st[1].t_start), (3..6, 2.5));
+    }
+
+    /// An output interval between two steps is run as the nearest whole number of steps,
+    /// and a stage's start is read back with that interval: here 1.1 s of 0.5 s steps,
+    /// rows every 1.0 s, so the second stage's first row at 4.0 s puts its start at 3.0 s
+    /// (with the interval as given, 2.9 s, before the stage).
+    #[test]
+    fn a_stage_starts_one_stepped_output_interval_before_its_first_row() {
+        let s = staged(1.1, 0.5, &[("filtration", 3.0, 1.0); 2]);
+        let rows: Vec<Row> = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
+            .into_iter()
+            .map(|t| Row {
+                t,
+                stage: "filtration".into(),
+                flux_mean: t,
+                resistance_mean: t,
+                ..Row::default()
+            })
+            .collect();
+        let (st, _) = stage_summaries(&s, &rows, 1.0, 1.0, 0.0);
+        assert_eq!((st[0].rows.clone(), st[0].t_start), (0..3, 0.0));
+        assert_eq!((st[1].rows.clone(), st[1].t_start), (3..6, 3.0));
     }
 
     /// A half whose rows fix n is labelled with it; one whose flux hardly falls is not

@@ -252,10 +252,10 @@ impl Setup {
         let rounded = rounded_to_steps(sc);
         if !rounded.is_empty() {
             lines.push(format!(
-                "steps            note: {} not a whole number of steps of numerics.dt = {:.4} ns; \
-                 the run rounds each to the nearest",
-                rounded.join(", "),
-                sc.numerics.dt * 1e9
+                "steps            note: not a whole number of steps of numerics.dt = {:.4} ns, \
+                 so run as the nearest: {}",
+                sc.numerics.dt * 1e9,
+                rounded.join("; ")
             ));
         }
         lines.join("\n")
@@ -281,13 +281,12 @@ fn rounded_to_steps(sc: &Scenario) -> Vec<String> {
     .into_iter()
     .chain(stages)
     .filter_map(|(key, t)| {
-        let n = crate::simulation::steps_of(t, dt);
-        let stepped = n as f64 * dt;
-        // Far above the rounding of n · dt, far below a step.
-        ((stepped - t).abs() > 1e-6 * dt).then(|| {
+        let stepped = crate::simulation::stepped(t, dt);
+        (stepped != t).then(|| {
             format!(
-                "{key} = {:.6} µs → {n} steps, {:.6} µs",
+                "{key} = {:.6} µs → {} steps, {:.6} µs",
                 t * 1e6,
+                crate::simulation::steps_of(t, dt),
                 stepped * 1e6
             )
         })

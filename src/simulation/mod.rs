@@ -125,6 +125,19 @@ pub(crate) fn steps_of(duration: f64, dt: f64) -> u64 {
     ((duration / dt).round() as u64).max(1)
 }
 
+/// The time the run gives `duration`: itself where it is a whole number of steps (up to
+/// the rounding of steps · dt, kept so that such times stay exactly as given), else the
+/// nearest whole number of steps, `steps_of` · dt.
+pub(crate) fn stepped(duration: f64, dt: f64) -> f64 {
+    let t = steps_of(duration, dt) as f64 * dt;
+    // Far above the rounding of steps · dt, far below a step.
+    if (t - duration).abs() > 1e-6 * dt {
+        t
+    } else {
+        duration
+    }
+}
+
 /// Longest a flow is stepped towards a steady flux (the clean pre-run, a held deposit), s.
 pub const STEADY_MAX_TIME: f64 = 2e-6;
 
