@@ -538,9 +538,9 @@ fn stage_summaries(
         };
         // The stage began an output interval before its first row, unless that row came
         // sooner (a stage boundary off the output grid: rows are written every
-        // `output.every` of steps from the run's start, and at each stage's last step):
-        // then where the steps' sum puts it.
-        // (Never before the run's start: a stepped interval can put it a rounding below.)
+        // `steps_of(output.every, dt)` steps from the run's start, and at each stage's
+        // last step): then where the steps' sum puts it. Never before the run's start: a
+        // stepped interval can put it a rounding below.
         let t_begin = if first.t - every < stage_begin - 0.5 * s.numerics.dt {
             stage_begin
         } else {
@@ -549,10 +549,11 @@ fn stage_summaries(
         let tmp = tmp0 * stage.pressure_factor;
         let t_all: Vec<f64> = all.iter().map(|r| r.t).collect();
         let rt_all: Vec<f64> = all.iter().map(|r| tmp / (mu * r.flux_mean)).collect();
-        let skip = settled_start(&t_all, t_begin, stage.duration, settle);
+        let duration = crate::simulation::stepped(stage.duration, s.numerics.dt);
+        let skip = settled_start(&t_all, t_begin, duration, settle);
         let part = &all[skip..];
         let (t, rt) = (&t_all[skip..], &rt_all[skip..]);
-        let window = smoothing_window(stage.duration, every);
+        let window = smoothing_window(duration, every);
         let shape = classify(t, rt, window, stage.pressure_factor);
         let last = part.last().expect("non-empty");
         let mode_at_earlier_ends = if stage.pressure_factor > 0.0 {
@@ -1004,6 +1005,20 @@ mod tests {
         let (st, _) = stage_summaries(&s, &rows, 1.0, 1.0, 0.0);
         assert_eq!((st[0].rows.clone(), st[0].t_start), (0..3, 0.0));
         assert_eq!((st[1].rows.clone(), st[1].t_start), (3..6, 3.0));
+        // 0.0501 µs of 0.4 ns steps runs as 125 steps, whose product lies a rounding above
+        // the first row's time as timeseries.csv writes it: the start is still 0.
+        let s = staged(0.0501e-6, 0.4e-9, &[("filtration", 0.3e-6, 1.0)]);
+        let rows: Vec<Row> = (1..=6)
+            .map(|k| Row {
+                t: format!("{:.6e}", f64::from(k) * 0.05e-6).parse().unwrap(),
+                stage: "filtration".into(),
+                flux_mean: 1.0,
+                resistance_mean: 1.0,
+                ..Row::default()
+            })
+            .collect();
+        let (st, _) = stage_summaries(&s, &rows, 1.0, 1.0, 0.0);
+        assert_eq!(st[0].t_start, 0.0);
     }
 
     /// A half whose rows fix n is labelled with it; one whose flux hardly falls is not

@@ -579,9 +579,13 @@ impl Scenario {
         toml::to_string(self).expect("a scenario always serialises")
     }
 
-    /// Total duration of all stages, s.
+    /// Total duration of all stages as the run steps them (`simulation::stepped`), s.
     pub fn total_duration(&self) -> f64 {
-        self.stage.iter().map(|s| s.duration).sum()
+        let dt = self.numerics.dt;
+        self.stage
+            .iter()
+            .map(|s| crate::simulation::stepped(s.duration, dt))
+            .sum()
     }
 
     /// Whether the run holds particles at all (a feed, or a list to start from).

@@ -225,7 +225,10 @@ impl Setup {
                 end * 1e6
             ));
         }
-        if sc.output.every > end + 0.5 * sc.numerics.dt {
+        // As the run steps them.
+        let dt = sc.numerics.dt;
+        let every = crate::simulation::stepped(sc.output.every, dt);
+        if every > end + 0.5 * dt {
             lines.push(format!(
                 "timeseries       note: output.every = {:.4} µs is longer than the run ({:.4} µs): \
                  timeseries.csv holds a row per stage end only, too few for the plots and the \
@@ -237,7 +240,7 @@ impl Setup {
             let short: Vec<String> = sc
                 .stage
                 .iter()
-                .filter(|st| sc.output.every > st.duration + 0.5 * sc.numerics.dt)
+                .filter(|st| every > crate::simulation::stepped(st.duration, dt) + 0.5 * dt)
                 .map(|st| format!("`{}` ({:.4} µs)", st.name, st.duration * 1e6))
                 .collect();
             if !short.is_empty() {
@@ -252,9 +255,7 @@ impl Setup {
         let rounded = rounded_to_steps(sc);
         if !rounded.is_empty() {
             lines.push(format!(
-                "steps            note: not a whole number of steps of numerics.dt = {:.4} ns, \
-                 so run as the nearest: {}",
-                sc.numerics.dt * 1e9,
+                "steps            note: given between two time steps, so run at the nearest: {}",
                 rounded.join("; ")
             ));
         }
@@ -272,7 +273,7 @@ fn rounded_to_steps(sc: &Scenario) -> Vec<String> {
         .stage
         .iter()
         .enumerate()
-        .map(|(k, st)| (format!("stage.{k}.duration"), st.duration));
+        .map(|(k, st)| (format!("stage[{k}].duration"), st.duration));
     [
         ("output.every".to_string(), o.every),
         ("output.snapshot_every".to_string(), o.snapshot_every),
@@ -284,7 +285,7 @@ fn rounded_to_steps(sc: &Scenario) -> Vec<String> {
         let stepped = crate::simulation::stepped(t, dt);
         (stepped != t).then(|| {
             format!(
-                "{key} = {:.6} µs → {} steps, {:.6} µs",
+                "{key} = {:.6} µs → {} steps ({:.6} µs)",
                 t * 1e6,
                 crate::simulation::steps_of(t, dt),
                 stepped * 1e6
@@ -347,7 +348,7 @@ mod tests {
             Setup::new(crate::config::load_scenario(name, &sets).unwrap()).describe(0.44)
         };
         for name in ["demo", "paper-dm3", "paper-backwash"] {
-            assert!(!at(name, &[]).contains("whole number of steps"), "{name}");
+            assert!(!at(name, &[]).contains("between two time steps"), "{name}");
         }
         // The demo's dt is 0.4 ns: 0.0501 µs is 125.25 steps, run as 125.
         let off = at(
@@ -355,8 +356,8 @@ mod tests {
             &["output.every=0.0501e-6", "stage.0.duration=1.0003e-6"],
         );
         assert!(
-            off.contains("output.every = 0.050100 µs → 125 steps, 0.050000 µs")
-                && off.contains("stage.0.duration = 1.000300 µs → 2501 steps, 1.000400 µs")
+            off.contains("output.every = 0.050100 µs → 125 steps (0.050000 µs)")
+                && off.contains("stage[0].duration = 1.000300 µs → 2501 steps (1.000400 µs)")
                 && !off.contains("output.snapshot_every"),
             "{off}"
         );

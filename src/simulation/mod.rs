@@ -449,8 +449,10 @@ fn with_existence_times(
 fn ending_at(mut s: Scenario, until: Option<f64>, from: f64) -> anyhow::Result<Scenario> {
     let Some(until) = until else { return Ok(s) };
     let last = s.stage.len() - 1;
-    let start = s.stage[..last].iter().fold(0.0, |t, st| t + st.duration);
     let dt = s.numerics.dt;
+    let start = s.stage[..last]
+        .iter()
+        .fold(0.0, |t, st| t + stepped(st.duration, dt));
     if !(until.is_finite() && until >= start.max(from) + dt) {
         bail!(
             "--until {until:e}: expected a time (s) after the run's checkpoint at {:.4} µs and after the start of its last stage `{}` at {:.4} µs",
@@ -460,12 +462,15 @@ fn ending_at(mut s: Scenario, until: Option<f64>, from: f64) -> anyhow::Result<S
         );
     }
     let duration = until - start;
+    // Where the run ends: the stage's duration is stepped too (the nearest step to
+    // `until`, unless that lies between two steps).
+    let end = start + stepped(duration, dt);
     // A repeated `--until` (after an interrupted one) finds the stage already this long.
     if (duration - s.stage[last].duration).abs() < 0.5 * dt {
         eprintln!(
             "stage `{}` already ends at {:.4} µs",
             s.stage[last].name,
-            until * 1e6
+            end * 1e6
         );
     } else {
         eprintln!(
@@ -473,7 +478,7 @@ fn ending_at(mut s: Scenario, until: Option<f64>, from: f64) -> anyhow::Result<S
             s.stage[last].name,
             s.stage[last].duration * 1e6,
             duration * 1e6,
-            until * 1e6
+            end * 1e6
         );
     }
     s.stage[last].duration = duration;
