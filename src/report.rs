@@ -922,6 +922,19 @@ mod tests {
         s
     }
 
+    /// Rows of a stage named "filtration" at the times `t`, each with J and Rt = t.
+    fn filtration_rows(t: impl IntoIterator<Item = f64>) -> Vec<Row> {
+        t.into_iter()
+            .map(|t| Row {
+                t,
+                stage: "filtration".into(),
+                flux_mean: t,
+                resistance_mean: t,
+                ..Row::default()
+            })
+            .collect()
+    }
+
     /// Two stages of one name (a filtration before and after a backwash) each get their
     /// own rows, by their time spans; the volumes restart at each stage's start.
     #[test]
@@ -970,16 +983,7 @@ mod tests {
     #[test]
     fn a_stage_boundary_off_the_output_grid_starts_where_the_steps_put_it() {
         let s = staged(1.0, 0.5, &[("filtration", 2.5, 1.0); 2]);
-        let rows: Vec<Row> = [1.0, 2.0, 2.5, 3.0, 4.0, 5.0]
-            .into_iter()
-            .map(|t| Row {
-                t,
-                stage: "filtration".into(),
-                flux_mean: t,
-                resistance_mean: t,
-                ..Row::default()
-            })
-            .collect();
+        let rows = filtration_rows([1.0, 2.0, 2.5, 3.0, 4.0, 5.0]);
         let (st, _) = stage_summaries(&s, &rows, 1.0, 1.0, 0.0);
         assert_eq!((st[0].rows.clone(), st[0].t_start), (0..3, 0.0));
         assert_eq!((st[1].rows.clone(), st[1].t_start), (3..6, 2.5));
@@ -992,31 +996,16 @@ mod tests {
     #[test]
     fn a_stage_starts_one_stepped_output_interval_before_its_first_row() {
         let s = staged(1.1, 0.5, &[("filtration", 3.0, 1.0); 2]);
-        let rows: Vec<Row> = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
-            .into_iter()
-            .map(|t| Row {
-                t,
-                stage: "filtration".into(),
-                flux_mean: t,
-                resistance_mean: t,
-                ..Row::default()
-            })
-            .collect();
+        let rows = filtration_rows([1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
         let (st, _) = stage_summaries(&s, &rows, 1.0, 1.0, 0.0);
         assert_eq!((st[0].rows.clone(), st[0].t_start), (0..3, 0.0));
         assert_eq!((st[1].rows.clone(), st[1].t_start), (3..6, 3.0));
         // 0.0501 µs of 0.4 ns steps runs as 125 steps, whose product lies a rounding above
         // the first row's time as timeseries.csv writes it: the start is still 0.
         let s = staged(0.0501e-6, 0.4e-9, &[("filtration", 0.3e-6, 1.0)]);
-        let rows: Vec<Row> = (1..=6)
-            .map(|k| Row {
-                t: format!("{:.6e}", f64::from(k) * 0.05e-6).parse().unwrap(),
-                stage: "filtration".into(),
-                flux_mean: 1.0,
-                resistance_mean: 1.0,
-                ..Row::default()
-            })
-            .collect();
+        let rows = filtration_rows(
+            (1..=6).map(|k| format!("{:.6e}", f64::from(k) * 0.05e-6).parse().unwrap()),
+        );
         let (st, _) = stage_summaries(&s, &rows, 1.0, 1.0, 0.0);
         assert_eq!(st[0].t_start, 0.0);
     }

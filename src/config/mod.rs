@@ -581,11 +581,16 @@ impl Scenario {
 
     /// Total duration of all stages as the run steps them (`simulation::stepped`), s.
     pub fn total_duration(&self) -> f64 {
+        self.stage_start(self.stage.len())
+    }
+
+    /// When stage `k` starts: the stages before it as the run steps them, s.
+    pub fn stage_start(&self, k: usize) -> f64 {
         let dt = self.numerics.dt;
-        self.stage
+        // From +0.0: an empty float sum is −0.0, which would print as "-0.0000 µs".
+        self.stage[..k]
             .iter()
-            .map(|s| crate::simulation::stepped(s.duration, dt))
-            .sum()
+            .fold(0.0, |t, s| t + crate::simulation::stepped(s.duration, dt))
     }
 
     /// Whether the run holds particles at all (a feed, or a list to start from).

@@ -450,9 +450,7 @@ fn ending_at(mut s: Scenario, until: Option<f64>, from: f64) -> anyhow::Result<S
     let Some(until) = until else { return Ok(s) };
     let last = s.stage.len() - 1;
     let dt = s.numerics.dt;
-    let start = s.stage[..last]
-        .iter()
-        .fold(0.0, |t, st| t + stepped(st.duration, dt));
+    let start = s.stage_start(last);
     if !(until.is_finite() && until >= start.max(from) + dt) {
         bail!(
             "--until {until:e}: expected a time (s) after the run's checkpoint at {:.4} µs and after the start of its last stage `{}` at {:.4} µs",
@@ -462,8 +460,8 @@ fn ending_at(mut s: Scenario, until: Option<f64>, from: f64) -> anyhow::Result<S
         );
     }
     let duration = until - start;
-    // Where the run ends: the stage's duration is stepped too (the nearest step to
-    // `until`, unless that lies between two steps).
+    // Where the run ends: the stage runs a whole number of steps, the nearest to
+    // `until − start`.
     let end = start + stepped(duration, dt);
     // A repeated `--until` (after an interrupted one) finds the stage already this long.
     if (duration - s.stage[last].duration).abs() < 0.5 * dt {
