@@ -48,6 +48,30 @@ enum Command {
         #[arg(long, value_name = "SECONDS", value_delimiter = ',')]
         existence_times: Vec<f64>,
     },
+    /// Start a new run from another run's checkpoint with some scenario keys changed: the
+    /// same fouled membrane backwashed at another pressure, with other contact laws, or
+    /// with another seed from there on (e.g. branch out/bw out/bw-4x --set
+    /// stage.1.pressure_factor=-4). The outputs up to the checkpoint are copied; the
+    /// parent run is only read. Keys the state is built on (the grid, dt, the particles'
+    /// size and density, the membrane, output.every, the existence times) and the stages
+    /// before the checkpoint's stay as they were.
+    Branch {
+        /// The parent run's output directory (its checkpoint is the branch's start).
+        dir: PathBuf,
+        /// The new run's output directory (new or empty).
+        out: PathBuf,
+        /// Override a key of the parent's scenario, read as TOML: --set
+        /// membrane.friction=0.6
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Run on to this time (s), lengthening the last stage.
+        #[arg(long, value_name = "SECONDS")]
+        until: Option<f64>,
+        /// Add existence profiles at these times (s, comma-separated), each window after
+        /// the checkpoint.
+        #[arg(long, value_name = "SECONDS", value_delimiter = ',')]
+        existence_times: Vec<f64>,
+    },
     /// Redraw the plots and rewrite summary.json of a run from its files.
     Report {
         /// The run's output directory.
@@ -276,6 +300,19 @@ fn execute(command: Command) -> anyhow::Result<ExitCode> {
             foulsim::simulation::install_interrupt_handler()?;
             let summary = foulsim::simulation::resume(&dir, until, &existence_times)?;
             print_summary(&summary, &dir);
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Branch {
+            dir,
+            out,
+            sets,
+            until,
+            existence_times,
+        } => {
+            foulsim::simulation::install_interrupt_handler()?;
+            let summary =
+                foulsim::simulation::branch::branch(&dir, &out, &sets, until, &existence_times)?;
+            print_summary(&summary, &out);
             Ok(ExitCode::SUCCESS)
         }
         Command::Report { dir } => {

@@ -418,3 +418,118 @@ fn unstable_run_says_what_where_when_and_keeps_its_checkpoint() {
     assert!(dir.join("checkpoint").exists());
     assert!(!dir.join("summary.json").exists());
 }
+
+/// `foulsim branch`: a new run from a run's checkpoint. Changing nothing, it writes what
+/// `resume --until` would (here: what a run with the longer backwash writes), bit for bit;
+/// at −4× instead of −8× its rows up to the checkpoint are the parent's and the backwash
+/// after it is weaker. Keys the state is built on, and stages the run has finished, are
+/// refused before anything is written. The parent is left as it was.
+#[test]
+fn a_branch_repeats_the_parent_until_its_checkpoint_and_changes_what_follows() {
+    let scenarios = common::fresh_dir("branch-scenario");
+    std::fs::create_dir_all(&scenarios).unwrap();
+    let [short, long] = ["0.016e-6", "0.032e-6"].map(|d| {
+        let file = scenarios.join(format!("branch-{d}.toml"));
+        let text = SCENARIO.replace("duration = 0.016e-6", &format!("duration = {d}"));
+        std::fs::write(&file, text).unwrap();
+        file.to_str().unwrap().to_string()
+    });
+    let parent = common::fresh_dir("branch-parent");
+    common::foulsim_ok(&["--threads", "1", "run", &short], &parent);
+    let whole = common::fresh_dir("branch-whole");
+    common::foulsim_ok(&["--threads", "1", "run", &long], &whole);
+    let files = [
+        "timeseries.csv",
+        "particles.csv",
+        "existence.csv",
+        "scenario.toml",
+    ];
+    let before = files.map(|f| std::fs::read(parent.join(f)).unwrap());
+    let branch = |out: &Path, sets: &[&str]| {
+        let mut args = vec!["--threads", "1", "branch", parent.to_str().unwrap()];
+        args.push(out.to_str().unwrap());
+        args.extend(["--until", "0.232e-6"]);
+        for s in sets {
+            args.extend(["--set", s]);
+        }
+        Command::new(env!("CARGO_BIN_EXE_foulsim"))
+            .args(&args)
+            .output()
+            .unwrap()
+    };
+
+    let same = common::fresh_dir("branch-same");
+    let r = branch(&same, &[]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    for name in ["timeseries.csv", "particles.csv", "existence.csv"] {
+        assert_eq!(
+            std::fs::read(same.join(name)).unwrap(),
+            std::fs::read(whole.join(name)).unwrap(),
+            "{name}"
+        );
+    }
+
+    let weaker = common::fresh_dir("branch-weaker");
+    let r = branch(&weaker, &["stage.1.pressure_factor=-4"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let rows = |dir: &Path| -> Vec<(String, f64)> {
+        timeseries(dir)
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let cols: Vec<&str> = l.split(',').collect();
+                (l.to_string(), cols[2].parse().unwrap())
+            })
+            .collect()
+    };
+    let (w, b) = (rows(&whole), rows(&weaker));
+    assert_eq!(b.len(), w.len());
+    // The parent's 27 rows (to 0.216 µs), then two of the branch's own.
+    assert_eq!(b[..27], w[..27]);
+    for ((_, jw), (_, jb)) in w[27..].iter().zip(&b[27..]) {
+        assert!(
+            *jb < 0.0 && jb.abs() < jw.abs(),
+            "J {jb} at −4×, {jw} at −8×"
+        );
+    }
+    let toml = std::fs::read_to_string(weaker.join("scenario.toml")).unwrap();
+    let scenario = foulsim::config::parse_scenario(&toml, &[]).unwrap();
+    assert_eq!(scenario.stage[1].pressure_factor, -4.0);
+    let stamps = foulsim::output::provenance::stamps(&toml);
+    assert_eq!(stamps.len(), 2, "{toml}");
+    assert!(
+        stamps[1].starts_with(&format!(
+            "branched from {} at t = 0.2160 µs with --set stage.1.pressure_factor=-4 by ",
+            parent.display()
+        )),
+        "{toml}"
+    );
+    let summary = report(&weaker);
+    assert_eq!(summary["stages"].as_array().unwrap().len(), 2, "{summary}");
+
+    // Refused, naming the key, its value and the parent's, before anything is written.
+    let refused = common::fresh_dir("branch-refused");
+    for (set, says) in [
+        (
+            "numerics.cells_per_diameter=6",
+            "`numerics.cells_per_diameter` = 6: expected 4, the parent run's",
+        ),
+        ("stage.0.duration=0.1e-6", "`stage[0]`"),
+        (
+            "stage.1.duration=0.008e-6",
+            "`stage[1].duration` = 8e-9: expected at least 1.6e-8 s",
+        ),
+    ] {
+        let r = branch(&refused, &[set]);
+        let why = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{set}: {why}");
+        assert!(why.contains(says), "{set}: {why}");
+        assert!(!refused.exists(), "{set}: wrote {}", refused.display());
+    }
+    let r = branch(&weaker, &[]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("expected a new or empty directory"));
+
+    let after = files.map(|f| std::fs::read(parent.join(f)).unwrap());
+    assert!(before == after, "the parent's files changed");
+}

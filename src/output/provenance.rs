@@ -109,7 +109,23 @@ fn resumed_at(stamp: &str) -> Option<f64> {
 /// left. The note says when that writer is a build of other code or of another compiler or
 /// profile, or when either cannot be told (made outside git, edited without a hash, or by
 /// a compiler that did not say).
-pub fn on_resume(mut stamps: Vec<String>, t: f64, build: &str) -> (Vec<String>, Option<String>) {
+pub fn on_resume(stamps: Vec<String>, t: f64, build: &str) -> (Vec<String>, Option<String>) {
+    on_continue(
+        stamps,
+        t,
+        build,
+        &format!("resumed at t = {:.4} µs", t * 1e6),
+    )
+}
+
+/// As [`on_resume`], for a run that goes on from the checkpoint at `t` (s) in the way
+/// `how` says ("resumed at t = … µs", "branched from … at t = … µs"), stamped last.
+pub fn on_continue(
+    mut stamps: Vec<String>,
+    t: f64,
+    build: &str,
+    how: &str,
+) -> (Vec<String>, Option<String>) {
     // Written to 1e-4 µs: a stamp within half of that of t is this checkpoint's time.
     let t_us = t * 1e6 - 0.5e-4;
     while stamps
@@ -146,7 +162,7 @@ pub fn on_resume(mut stamps: Vec<String>, t: f64, build: &str) -> (Vec<String>, 
             None
         }
     });
-    stamps.push(format!("resumed at t = {:.4} µs by {build}", t * 1e6));
+    stamps.push(format!("{how} by {build}"));
     (stamps, note)
 }
 

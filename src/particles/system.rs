@@ -820,6 +820,14 @@ impl ParticleSystem {
         self.forces_current = false;
     }
 
+    /// Drops the forces and the neighbour list kept from the last evaluation (a branch's
+    /// laws may differ from those that made them): both are made afresh before the next
+    /// kick.
+    pub fn forget_forces(&mut self) {
+        self.built_at.clear();
+        self.forces_current = false;
+    }
+
     /// Removes the particles for which `leaves` is true and returns them (their springs go
     /// at the next force evaluation, the neighbour list is rebuilt).
     pub fn remove_where(&mut self, leaves: impl Fn(&Particle) -> bool) -> Vec<Particle> {

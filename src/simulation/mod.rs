@@ -7,6 +7,7 @@
 //! rows, snapshots and checkpoints when due. A checkpoint is taken after all of that, so a
 //! resumed run continues with the next step exactly as the original would have.
 
+pub mod branch;
 pub mod checkpoint;
 pub mod progress;
 
@@ -777,15 +778,23 @@ fn write_snapshot(
     fields::write_fields(model, pressure_factor, &out.join("snapshots").join(&name))?;
     st.field_snapshots
         .push((model.time, format!("snapshots/{name}")));
-    vtk::write_collection(&out.join("fields.pvd"), &st.field_snapshots)?;
     if model.coupling.is_some() {
         let name = format!("particles_{:06}.vtp", st.particle_snapshots.len());
         particle_out::write_points(&out.join("snapshots").join(&name), model.particles())?;
         st.particle_snapshots
             .push((model.time, format!("snapshots/{name}")));
+    }
+    write_collections(st, out)
+}
+
+/// The ParaView collections of the snapshots so far: `fields.pvd`, `particles.pvd` (a run
+/// with particles), and all of it as one time series of parts in `run.pvd`.
+fn write_collections(st: &RunState, out: &Path) -> anyhow::Result<()> {
+    vtk::write_collection(&out.join("fields.pvd"), &st.field_snapshots)?;
+    if !st.particle_snapshots.is_empty() {
         vtk::write_collection(&out.join("particles.pvd"), &st.particle_snapshots)?;
     }
-    // All of it as one time series of parts: fields, particles, the membrane.
+    // Fields, particles, the membrane.
     let mut parts = Vec::new();
     for (k, (t, f)) in st.field_snapshots.iter().enumerate() {
         parts.push((*t, 0, f.clone()));
