@@ -605,6 +605,14 @@ fn print_summary(summary: &foulsim::simulation::Summary, dir: &std::path::Path) 
         if let Some(b) = &st.blocking_laws {
             println!("  {}", describe_blocking_laws(b));
         }
+        if let Some(d) = &st.detachment {
+            println!(
+                "  touching the membrane at its start, and at its end: feed face {}; pore walls {}; permeate face {}",
+                d.feed_face.describe(),
+                d.pore_wall.describe(),
+                d.permeate_face.describe()
+            );
+        }
     }
 }
 

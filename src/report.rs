@@ -16,6 +16,7 @@ use serde::{Deserialize, Serialize};
 use crate::config::setup::Setup;
 use crate::config::{parse_named_scenario, read_unchecked, ConfigError, Scenario};
 use crate::diagnostics::blocking_laws::{self, BlockingLaws};
+use crate::diagnostics::detachment::{detachment, Detachment};
 use crate::diagnostics::effective_area::{effective_area, EffectiveArea};
 use crate::diagnostics::existence::{ExistenceReadings, ExistenceTable};
 use crate::diagnostics::fouling::{
@@ -83,6 +84,10 @@ pub struct StageSummary {
     /// the `particles.csv` rows nearest to them, within an output interval; null if none.
     pub effective_area_start: Option<EffectiveArea>,
     pub effective_area_end: Option<EffectiveArea>,
+    /// A backwash (pressure factor < 0): the particles touching each membrane surface at
+    /// its start and where they are at its end (diagnostics::detachment), from the
+    /// `particles.csv` rows nearest to both, within an output interval; null otherwise.
+    pub detachment: Option<Detachment>,
     /// The stage's rows of `timeseries.csv` (0-based indices of its data rows), as the
     /// analysis found them: the plots draw the same rows. Not written.
     #[serde(skip)]
@@ -320,9 +325,21 @@ pub fn finish(dir: &Path, mut summary: Summary) -> anyhow::Result<Summary> {
             .filter(|a| (a.0 - t).abs() <= 1.01 * every)
             .map(|a| a.1)
     };
+    let frame_at = |t: f64| {
+        frames
+            .iter()
+            .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
+            .filter(|a| (a.0 - t).abs() <= 1.01 * every)
+            .map(|a| a.1.as_slice())
+    };
     for st in &mut summary.stages {
         st.effective_area_start = area_at(st.t_start);
         st.effective_area_end = area_at(st.t_end);
+        if st.pressure_factor < 0.0 {
+            st.detachment = frame_at(st.t_start)
+                .zip(frame_at(st.t_end))
+                .map(|(a, b)| detachment(a, b, &membrane));
+        }
     }
     summary.effective_area = areas.last().map(|a| a.1);
     let ex = dir.join("existence.csv");
@@ -602,6 +619,7 @@ fn stage_summaries(
             // Filled by `finish` from the particles' rows.
             effective_area_start: None,
             effective_area_end: None,
+            detachment: None,
             rows: span,
         });
         for ((ti, ri), c) in t.iter().zip(rt).zip(&shape.second_derivative) {

@@ -3,6 +3,7 @@
 
 pub mod blocking_laws;
 pub mod crossing;
+pub mod detachment;
 pub mod effective_area;
 pub mod existence;
 pub mod flux;
