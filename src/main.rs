@@ -51,10 +51,11 @@ enum Command {
     /// Start a new run from another run's checkpoint with some scenario keys changed: the
     /// same fouled membrane backwashed at another pressure, with other contact laws, or
     /// with another seed from there on (e.g. branch out/bw out/bw-4x --set
-    /// stage.1.pressure_factor=-4). The outputs up to the checkpoint are copied; the
-    /// parent run is only read. Keys the state is built on (the grid, dt, the particles'
-    /// size and density, the membrane, output.every, the existence times) and the stages
-    /// before the checkpoint's stay as they were.
+    /// stage.1.pressure_factor=-4 --after-stage 0). The outputs up to the checkpoint are
+    /// copied; the parent run is only read. Keys the state and J0 are built on (the box,
+    /// grid, dt, drive, viscosity, the fluid scheme, the particles' size and density, the
+    /// membrane's shape, output.every, the existence times), the stages before the
+    /// checkpoint and its own stage's pressure and feed stay as they were.
     Branch {
         /// The parent run's output directory (its checkpoint is the branch's start).
         dir: PathBuf,
@@ -64,6 +65,11 @@ enum Command {
         /// membrane.friction=0.6
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
+        /// Start from the checkpoint kept at the end of this stage (0-based, as in --set
+        /// stage.N.…) rather than from the parent's last one: e.g. --after-stage 0 of a
+        /// backwash sequence, to change its backwash.
+        #[arg(long, value_name = "N")]
+        after_stage: Option<usize>,
         /// Run on to this time (s), lengthening the last stage.
         #[arg(long, value_name = "SECONDS")]
         until: Option<f64>,
@@ -306,12 +312,17 @@ fn execute(command: Command) -> anyhow::Result<ExitCode> {
             dir,
             out,
             sets,
+            after_stage,
             until,
             existence_times,
         } => {
+            use foulsim::simulation::branch::{branch, BranchFrom};
             foulsim::simulation::install_interrupt_handler()?;
-            let summary =
-                foulsim::simulation::branch::branch(&dir, &out, &sets, until, &existence_times)?;
+            let from = BranchFrom {
+                dir: &dir,
+                after_stage,
+            };
+            let summary = branch(from, &out, &sets, until, &existence_times)?;
             print_summary(&summary, &out);
             Ok(ExitCode::SUCCESS)
         }

@@ -81,12 +81,13 @@ pub struct StageSummary {
     /// stage without drive) or with fewer than 5 rows of J > 0.
     pub blocking_laws: Option<BlockingLaws>,
     /// Effective pore area (diagnostics::effective_area) at the stage's start and end:
-    /// the `particles.csv` rows nearest to them, within an output interval; null if none.
+    /// the `particles.csv` rows at those times (none there: an empty box, a clean
+    /// membrane); null for a run without particles.
     pub effective_area_start: Option<EffectiveArea>,
     pub effective_area_end: Option<EffectiveArea>,
     /// A backwash (pressure factor < 0): the particles touching each membrane surface at
     /// its start and where they are at its end (diagnostics::detachment), from the
-    /// `particles.csv` rows nearest to both, within an output interval; null otherwise.
+    /// `particles.csv` rows at both times; null otherwise.
     pub detachment: Option<Detachment>,
     /// The stage's rows of `timeseries.csv` (0-based indices of its data rows), as the
     /// analysis found them: the plots draw the same rows. Not written.
@@ -318,30 +319,33 @@ pub fn finish(dir: &Path, mut summary: Summary) -> anyhow::Result<Summary> {
     w.flush()?;
     // The rows' interval as the run steps it.
     let every = crate::simulation::stepped(scenario.output.every, scenario.numerics.dt);
-    let area_at = |t: f64| {
-        areas
-            .iter()
-            .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
-            .filter(|a| (a.0 - t).abs() <= 1.01 * every)
-            .map(|a| a.1)
-    };
-    let frame_at = |t: f64| {
-        frames
-            .iter()
-            .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
-            .filter(|a| (a.0 - t).abs() <= 1.01 * every)
-            .map(|a| a.1.as_slice())
+    // The particles at a row's time: its frame of `particles.csv` (a run with particles
+    // writes one with every row, none when the box holds no particle); none at all for a
+    // run without particles.
+    let frame_at = |t: f64| -> Option<&[Particle]> {
+        if frames.is_empty() {
+            return None;
+        }
+        Some(
+            frames
+                .iter()
+                .find(|f| (f.0 - t).abs() <= 0.5 * every)
+                .map_or(&[][..], |f| f.1.as_slice()),
+        )
     };
     for st in &mut summary.stages {
-        st.effective_area_start = area_at(st.t_start);
-        st.effective_area_end = area_at(st.t_end);
+        st.effective_area_start = frame_at(st.t_start).map(|ps| effective_area(ps, &membrane));
+        st.effective_area_end = frame_at(st.t_end).map(|ps| effective_area(ps, &membrane));
         if st.pressure_factor < 0.0 {
             st.detachment = frame_at(st.t_start)
                 .zip(frame_at(st.t_end))
                 .map(|(a, b)| detachment(a, b, &membrane));
         }
     }
-    summary.effective_area = areas.last().map(|a| a.1);
+    summary.effective_area = rows
+        .last()
+        .and_then(|r| frame_at(r.t))
+        .map(|ps| effective_area(ps, &membrane));
     let ex = dir.join("existence.csv");
     let existence = if ex.exists() {
         Some(ExistenceTable::read(&ex)?)

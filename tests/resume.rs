@@ -419,117 +419,165 @@ fn unstable_run_says_what_where_when_and_keeps_its_checkpoint() {
     assert!(!dir.join("summary.json").exists());
 }
 
-/// `foulsim branch`: a new run from a run's checkpoint. Changing nothing, it writes what
-/// `resume --until` would (here: what a run with the longer backwash writes), bit for bit;
-/// at −4× instead of −8× its rows up to the checkpoint are the parent's and the backwash
-/// after it is weaker. Keys the state is built on, and stages the run has finished, are
-/// refused before anything is written. The parent is left as it was.
+/// `foulsim branch`: a new run from a run's checkpoint. From the end of the filtration
+/// (`--after-stage 0`) with the backwash at −4× instead of −8×, it writes what a run
+/// started with the −4× backwash writes, bit for bit; from the run's end with `--until`
+/// alone, what a run with the longer backwash writes. A law changed from the filtration's
+/// end leaves the rows before it as they were. Keys the state is built on, finished
+/// stages and the checkpoint's own stage's pressure are refused before anything is
+/// written. The parent is left as it was.
 #[test]
 fn a_branch_repeats_the_parent_until_its_checkpoint_and_changes_what_follows() {
     let scenarios = common::fresh_dir("branch-scenario");
     std::fs::create_dir_all(&scenarios).unwrap();
-    let [short, long] = ["0.016e-6", "0.032e-6"].map(|d| {
-        let file = scenarios.join(format!("branch-{d}.toml"));
-        let text = SCENARIO.replace("duration = 0.016e-6", &format!("duration = {d}"));
+    let file = |name: &str, text: String| {
+        let file = scenarios.join(name);
         std::fs::write(&file, text).unwrap();
         file.to_str().unwrap().to_string()
-    });
+    };
+    let parent_file = file("branch-parent.toml", SCENARIO.to_string());
+    let longer = file(
+        "branch-longer.toml",
+        SCENARIO.replace("duration = 0.016e-6", "duration = 0.032e-6"),
+    );
+    let weaker_file = file(
+        "branch-weaker.toml",
+        SCENARIO.replace("pressure_factor = -8.0", "pressure_factor = -4.0"),
+    );
     let parent = common::fresh_dir("branch-parent");
-    common::foulsim_ok(&["--threads", "1", "run", &short], &parent);
-    let whole = common::fresh_dir("branch-whole");
-    common::foulsim_ok(&["--threads", "1", "run", &long], &whole);
-    let files = [
-        "timeseries.csv",
-        "particles.csv",
-        "existence.csv",
-        "scenario.toml",
-    ];
-    let before = files.map(|f| std::fs::read(parent.join(f)).unwrap());
-    let branch = |out: &Path, sets: &[&str]| {
-        let mut args = vec!["--threads", "1", "branch", parent.to_str().unwrap()];
-        args.push(out.to_str().unwrap());
-        args.extend(["--until", "0.232e-6"]);
-        for s in sets {
-            args.extend(["--set", s]);
-        }
+    common::foulsim_ok(&["--threads", "1", "run", &parent_file], &parent);
+    let listing = |dir: &Path| -> Vec<(String, Vec<u8>)> {
+        let mut files: Vec<_> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.is_file())
+            .map(|p| {
+                let name = p.file_name().unwrap().to_string_lossy().to_string();
+                (name, std::fs::read(&p).unwrap())
+            })
+            .collect();
+        files.sort();
+        files
+    };
+    let before = listing(&parent);
+    assert!(
+        before.iter().any(|(n, _)| n == "checkpoint.after-stage-0"),
+        "the filtration's end is kept"
+    );
+    let branch = |out: &Path, args: &[&str]| {
         Command::new(env!("CARGO_BIN_EXE_foulsim"))
-            .args(&args)
+            .args(["--threads", "1", "branch", parent.to_str().unwrap()])
+            .arg(out)
+            .args(args)
             .output()
             .unwrap()
     };
-
-    let same = common::fresh_dir("branch-same");
-    let r = branch(&same, &[]);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    for name in ["timeseries.csv", "particles.csv", "existence.csv"] {
-        assert_eq!(
-            std::fs::read(same.join(name)).unwrap(),
-            std::fs::read(whole.join(name)).unwrap(),
-            "{name}"
-        );
-    }
-
-    let weaker = common::fresh_dir("branch-weaker");
-    let r = branch(&weaker, &["stage.1.pressure_factor=-4"]);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let rows = |dir: &Path| -> Vec<(String, f64)> {
-        timeseries(dir)
-            .lines()
-            .skip(1)
-            .map(|l| {
-                let cols: Vec<&str> = l.split(',').collect();
-                (l.to_string(), cols[2].parse().unwrap())
-            })
-            .collect()
+    let same_files = |a: &Path, b: &Path| {
+        for name in ["timeseries.csv", "particles.csv", "existence.csv"] {
+            assert_eq!(
+                std::fs::read(a.join(name)).unwrap(),
+                std::fs::read(b.join(name)).unwrap(),
+                "{name} of {} and {}",
+                a.display(),
+                b.display()
+            );
+        }
     };
-    let (w, b) = (rows(&whole), rows(&weaker));
-    assert_eq!(b.len(), w.len());
-    // The parent's 27 rows (to 0.216 µs), then two of the branch's own.
-    assert_eq!(b[..27], w[..27]);
-    for ((_, jw), (_, jb)) in w[27..].iter().zip(&b[27..]) {
-        assert!(
-            *jb < 0.0 && jb.abs() < jw.abs(),
-            "J {jb} at −4×, {jw} at −8×"
-        );
-    }
+
+    // The backwash at −4× from the filtration's end: the run that had it from the start.
+    let weaker_run = common::fresh_dir("branch-weaker-run");
+    common::foulsim_ok(&["--threads", "1", "run", &weaker_file], &weaker_run);
+    let weaker = common::fresh_dir("branch-weaker");
+    let r = branch(
+        &weaker,
+        &["--after-stage", "0", "--set", "stage.1.pressure_factor=-4"],
+    );
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    same_files(&weaker, &weaker_run);
+    let summary = report(&weaker);
+    let factors: Vec<f64> = summary["stages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|st| st["pressure_factor"].as_f64().unwrap())
+        .collect();
+    assert_eq!(factors, [1.0, -4.0], "{summary}");
     let toml = std::fs::read_to_string(weaker.join("scenario.toml")).unwrap();
-    let scenario = foulsim::config::parse_scenario(&toml, &[]).unwrap();
-    assert_eq!(scenario.stage[1].pressure_factor, -4.0);
     let stamps = foulsim::output::provenance::stamps(&toml);
     assert_eq!(stamps.len(), 2, "{toml}");
+    let parent_path = std::fs::canonicalize(&parent).unwrap();
     assert!(
         stamps[1].starts_with(&format!(
-            "branched from {} at t = 0.2160 µs with --set stage.1.pressure_factor=-4 by ",
-            parent.display()
+            "branched from {} (the end of stage[0]) at t = 0.2000 µs with --set stage.1.pressure_factor=-4 by ",
+            parent_path.display()
         )),
         "{toml}"
     );
-    let summary = report(&weaker);
-    assert_eq!(summary["stages"].as_array().unwrap().len(), 2, "{summary}");
+
+    // From the run's end, --until alone: the run with the longer backwash.
+    let longer_run = common::fresh_dir("branch-longer-run");
+    common::foulsim_ok(&["--threads", "1", "run", &longer], &longer_run);
+    let same = common::fresh_dir("branch-same");
+    let r = branch(&same, &["--until", "0.232e-6"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    same_files(&same, &longer_run);
+
+    // Another friction from the filtration's end: the rows before it are the parent's.
+    let rubbing = common::fresh_dir("branch-friction");
+    let r = branch(
+        &rubbing,
+        &["--after-stage", "0", "--set", "membrane.friction=0.5"],
+    );
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let head = |dir: &Path, n: usize| {
+        timeseries(dir)
+            .lines()
+            .take(n)
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert_eq!(head(&rubbing, 26), head(&parent, 26));
+    assert_eq!(
+        timeseries(&rubbing).lines().count(),
+        timeseries(&parent).lines().count()
+    );
 
     // Refused, naming the key, its value and the parent's, before anything is written.
     let refused = common::fresh_dir("branch-refused");
-    for (set, says) in [
+    let staging = refused.with_file_name(format!(
+        ".{}.branching",
+        refused.file_name().unwrap().to_string_lossy()
+    ));
+    for (args, says) in [
         (
-            "numerics.cells_per_diameter=6",
+            &["--set", "numerics.cells_per_diameter=6"][..],
             "`numerics.cells_per_diameter` = 6: expected 4, the parent run's",
         ),
-        ("stage.0.duration=0.1e-6", "`stage[0]`"),
+        (&["--set", "fluid.viscosity=2e-3"][..], "`fluid.viscosity`"),
+        (&["--set", "stage.0.duration=0.1e-6"][..], "`stage[0]`"),
         (
-            "stage.1.duration=0.008e-6",
-            "`stage[1].duration` = 8e-9: expected at least 1.6e-8 s",
+            &["--set", "stage.1.pressure_factor=-4"][..],
+            "`stage[1].pressure_factor` = -4: expected -8, the parent run's: the checkpoint at 0.2160 µs is 40 steps into the stage",
+        ),
+        (
+            &["--after-stage", "0", "--set", "stage.0.duration=0.1e-6"][..],
+            "`stage[0].duration` = 1e-7: expected at least 0.2000 µs (500 steps)",
         ),
     ] {
-        let r = branch(&refused, &[set]);
+        let r = branch(&refused, args);
         let why = String::from_utf8_lossy(&r.stderr);
-        assert_eq!(r.status.code(), Some(2), "{set}: {why}");
-        assert!(why.contains(says), "{set}: {why}");
-        assert!(!refused.exists(), "{set}: wrote {}", refused.display());
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {why}");
+        assert!(why.contains(says), "{args:?}: {why}");
+        assert!(!refused.exists() && !staging.exists(), "{args:?} wrote a directory");
     }
     let r = branch(&weaker, &[]);
     assert_eq!(r.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&r.stderr).contains("expected a new or empty directory"));
+    let inside = parent.join("branch");
+    let r = branch(&inside, &[]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("outside the parent run's"));
 
-    let after = files.map(|f| std::fs::read(parent.join(f)).unwrap());
-    assert!(before == after, "the parent's files changed");
+    assert!(listing(&parent) == before, "the parent's files changed");
+    assert!(!inside.exists());
 }

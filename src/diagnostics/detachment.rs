@@ -141,12 +141,18 @@ mod tests {
             particle(4, [0.3e-6, 0.2e-6, 0.2e-6]),
             // On a pore's wall.
             particle(5, [0.7e-6, 0.2e-6, 0.2e-6 - 0.15e-6 + A + touch]),
+            // On a pore's wall, and on the feed face.
+            particle(6, [0.9e-6, 0.2e-6, 0.2e-6 + 0.15e-6 - A - touch]),
+            particle(7, [0.6e-6 - A - touch, 0.02e-6, 0.2e-6]),
         ];
         let end = [
             particle(1, [0.6e-6 - A - touch, 0.25e-6, 0.0]),
             particle(2, [0.6e-6 - A - touch, 0.2e-6, 0.02e-6]),
             particle(4, [0.2e-6, 0.2e-6, 0.2e-6]),
             particle(5, [0.4e-6, 0.2e-6, 0.2e-6]),
+            // To the permeate face, and into the pore onto its wall.
+            particle(6, [1.0e-6 + A + touch, 0.2e-6, 0.38e-6]),
+            particle(7, [0.65e-6, 0.2e-6 - 0.15e-6 + A + touch, 0.2e-6]),
         ];
         let d = detachment(&start, &end, &m);
         let fate = |touching, kept, to_feed_face, detached, gone| SurfaceFate {
@@ -157,12 +163,23 @@ mod tests {
             gone,
             ..SurfaceFate::default()
         };
-        assert_eq!(d.feed_face, fate(1, 1, 0, 0, 0));
-        assert_eq!(d.pore_wall, fate(2, 0, 1, 1, 0));
+        let feed_face = SurfaceFate {
+            to_pore_wall: 1,
+            ..fate(2, 1, 0, 0, 0)
+        };
+        let pore_wall = SurfaceFate {
+            to_permeate_face: 1,
+            ..fate(3, 0, 1, 1, 0)
+        };
+        assert_eq!(d.feed_face, feed_face);
+        assert_eq!(d.pore_wall, pore_wall);
         assert_eq!(d.permeate_face, fate(1, 0, 0, 0, 1));
         assert_eq!(
             d.pore_wall.describe(),
-            "2: 0 kept, 1 to the feed face, 1 detached"
+            "3: 0 kept, 1 to the feed face, 1 to the permeate face, 1 detached"
         );
+        // A box emptied by the end (no `particles.csv` row then): every one gone.
+        let gone = detachment(&start, &[], &m);
+        assert_eq!(gone.pore_wall, fate(3, 0, 0, 0, 3));
     }
 }

@@ -2,29 +2,50 @@
 //! changed, e.g. the same fouled membrane backwashed at another pressure, under other
 //! contact laws, or with another seed's noise and feed from there on. The state (fluid,
 //! particles with their contact springs, the feed, the counters and the diagnostics'
-//! accumulators) is the checkpoint's, and the outputs up to it are copied, so the new
-//! directory reads as one run: its rows up to the checkpoint are the parent's, the rows
-//! after it the branch's. A branch that changes nothing repeats the parent's own
-//! continuation bit for bit. The parent's directory is only read.
+//! accumulators) is the checkpoint's, and the outputs up to it are the parent's, so the
+//! new directory reads as one run: its rows up to the checkpoint are the parent's, the
+//! rows after it the branch's. The parent's directory is only read.
+//!
+//! A branch starts from the parent's running `checkpoint` (its last), or with
+//! `after_stage` from the one kept at a stage's end: a finished backwash sequence's
+//! end of filtration-1, say. A branch that changes no law the particles or the fluid
+//! obey (only later stages, the seed, the output intervals) writes what the parent run
+//! with those keys would have written, bit for bit.
 
-use std::path::Path;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use anyhow::{bail, Context};
 
-use super::checkpoint::Checkpoint;
+use super::checkpoint::{self, Checkpoint};
 use super::{
     describe, drive, ending_at, note_no_existence_after, steps_of, with_existence_times,
-    write_checkpoint, write_collections, Summary, Writers,
+    write_checkpoint, write_collections, Summary, Writers, INTERRUPTED,
 };
 use crate::config::setup::Setup;
 use crate::config::{parse_named_scenario, ConfigError, Scenario, Stage};
 use crate::model::Model;
 use crate::output::provenance;
 
-/// The keys the checkpoint's state is built on, which a branch keeps, and why.
-const KEPT: [(&str, &str); 12] = [
+/// The keys the checkpoint's state, its clean flux J0 and its rows' resistances are
+/// built on, which a branch keeps, and why.
+const KEPT: [(&str, &str); 21] = [
     ("domain", "the box the fluid's state fills"),
+    (
+        "drive",
+        "the pressure J0 and every row's Rt were measured at",
+    ),
+    (
+        "fluid.viscosity",
+        "the viscosity J0 and every row's Rt were measured at",
+    ),
+    ("fluid.density", "the fluid J0 was measured in"),
+    (
+        "fluid.thermal_fluctuations",
+        "the noise the checkpoint's accumulators were made with",
+    ),
     (
         "numerics.cells_per_diameter",
         "the grid the fluid's state lies on",
@@ -32,6 +53,26 @@ const KEPT: [(&str, &str); 12] = [
     (
         "numerics.dt",
         "the step the stages and intervals are counted in",
+    ),
+    (
+        "numerics.interface_width",
+        "the membrane's profile J0 was measured through",
+    ),
+    (
+        "numerics.pressure_scheme",
+        "the scheme J0 was measured with",
+    ),
+    (
+        "numerics.viscous_substeps",
+        "the scheme J0 was measured with",
+    ),
+    (
+        "numerics.project_substeps",
+        "the scheme J0 was measured with",
+    ),
+    (
+        "numerics.solid_iterations",
+        "the scheme J0 was measured with",
     ),
     ("particles.diameter", "the size each particle carries"),
     ("particles.density", "the mass each particle carries"),
@@ -59,81 +100,57 @@ const KEPT: [(&str, &str); 12] = [
     ("output.existence_window", "the profiles being recorded"),
 ];
 
-/// Starts the run `out` from the checkpoint of the run in `dir` with `sets` applied to its
+/// Where a branch starts.
+pub struct BranchFrom<'a> {
+    /// The parent run's directory.
+    pub dir: &'a Path,
+    /// The end of this stage (0-based) rather than the parent's last checkpoint.
+    pub after_stage: Option<usize>,
+}
+
+/// Starts the run `out` from a checkpoint of the run `from` with `sets` applied to its
 /// scenario, then as `resume`: `until` lengthens the last stage, `existence_times` adds
 /// profiles whose windows open after the checkpoint.
 pub fn branch(
-    dir: &Path,
+    from: BranchFrom,
     out: &Path,
     sets: &[String],
     until: Option<f64>,
     existence_times: &[f64],
 ) -> anyhow::Result<Summary> {
-    let Some(c) = Checkpoint::read(dir)? else {
+    let dir = from.dir;
+    let file = from
+        .after_stage
+        .map_or(checkpoint::FILE.to_string(), checkpoint::after_stage);
+    let Some(c) = Checkpoint::read_file(&dir.join(&file))? else {
         bail!(
-            "{} holds no checkpoint: a branch starts from a run's checkpoint (written every output.checkpoint_every and at the run's end)",
-            dir.display()
+            "{} holds no {file}: a branch starts from a run's checkpoint (written every output.checkpoint_every, at each stage's end and at the run's end{})",
+            dir.display(),
+            if from.after_stage.is_some() {
+                "; a stage's end is kept from the run's next stage on, by foulsim builds that keep it"
+            } else {
+                ""
+            }
         );
     };
-    if out.exists()
-        && std::fs::read_dir(out)
-            .with_context(|| format!("reading {}", out.display()))?
-            .next()
-            .is_some()
-    {
-        return Err(ConfigError::Argument {
-            what: "the branch's output directory".into(),
-            value: out.display().to_string(),
-            expected: "a new or empty directory (it holds files: a branch writes a new run)".into(),
-        }
-        .into());
-    }
+    let out = new_directory(dir, out)?;
+    let out = out.as_path();
     // Every check comes before anything is written.
-    let source = format!("in {}'s checkpoint", dir.display());
+    let source = format!("in {}'s {file}", dir.display());
     let parent = parse_named_scenario(&source, &c.scenario, &[])?;
     let mut s = parse_named_scenario(&source, &c.scenario, sets)?;
     s.output.dir = out.display().to_string();
     kept_as_in_the_parent(&parent, &s, &c)?;
-    // Whether the laws may differ from the parent's (a longer last stage alone is not a
-    // change: the branch then repeats `resume --until`).
-    let changed = {
-        let mut p = parent.clone();
-        p.output.dir.clone_from(&s.output.dir);
-        p != s
-    };
+    // Whether a law the particles or the fluid obey differs from the parent's; later
+    // stages, the seed and the output intervals are not such laws.
+    let changed = parent.particles != s.particles
+        || parent.membrane != s.membrane
+        || parent.fluid != s.fluid
+        || parent.numerics != s.numerics;
     let mut s = ending_at(s, until, c.time)?;
     let added = with_existence_times(&mut s, existence_times, Some(c.time))?;
     note_no_existence_after(&s, c.time);
     s.check_memory()?;
-
-    // The branch is made in a staging directory beside `out` and renamed to it once it
-    // holds its own checkpoint: a branch stopped before then leaves no `out` that a
-    // `resume` would start again from t = 0 under the branch's scenario.
-    let staging = staging_dir(out)?;
-    copy_outputs(dir, &staging, &c)?;
-    let with = if sets.is_empty() {
-        String::new()
-    } else {
-        format!(" with --set {}", sets.join(" --set "))
-    };
-    let how = format!(
-        "branched from {} at t = {:.4} µs{with}",
-        dir.display(),
-        c.time * 1e6
-    );
-    let (stamps, note) = provenance::on_continue(
-        provenance::stamps_of_run(dir),
-        c.time,
-        provenance::BUILD,
-        &how,
-    );
-    if let (Some(note), false) = (note, changed) {
-        eprintln!("note: {note}");
-    }
-    std::fs::write(
-        staging.join("scenario.toml"),
-        provenance::stamped(&stamps, &s.to_toml()),
-    )?;
 
     let setup = Setup::new(s);
     let particles = c
@@ -141,6 +158,14 @@ pub fn branch(
         .as_ref()
         .map_or_else(Vec::new, |p| p.particles.clone());
     let mut model = Model::with_particles(setup, particles);
+    if c.particles.is_some() && model.coupling.is_none() {
+        return Err(ConfigError::Value {
+            key: "particles.concentration".into(),
+            value: model.setup.scenario.particles.concentration.to_string(),
+            expected: "a feed that goes on (a concentration above 0 and a stage with feed = true): the parent run has particles, and without them or a feed the branch would drop its particle state".into(),
+        }
+        .into());
+    }
     model.fluid.restore(c.fluid);
     if let (Some(coupling), Some(p)) = (model.coupling.as_mut(), c.particles) {
         coupling.system.restore(p);
@@ -157,6 +182,38 @@ pub fn branch(
     for &t in &added {
         state.existence.add_time(t, model.fluid.grid.nx);
     }
+
+    // The branch is made in a staging directory beside `out` and renamed to it once it
+    // holds its own checkpoint: a branch stopped before then leaves no `out` that a
+    // `resume` would start again from t = 0 under the branch's scenario.
+    let staging = staging_dir(out)?;
+    copy_outputs(dir, &staging, &state)?;
+    let with = if sets.is_empty() {
+        String::new()
+    } else {
+        format!(" with --set {}", sets.join(" --set "))
+    };
+    let parent_name = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf());
+    let how = format!(
+        "branched from {}{} at t = {:.4} µs{with}",
+        parent_name.display(),
+        from.after_stage
+            .map_or(String::new(), |k| format!(" (the end of stage[{k}])")),
+        c.time * 1e6
+    );
+    let (stamps, note) = provenance::on_continue(
+        provenance::stamps_of_run(dir),
+        c.time,
+        provenance::BUILD,
+        &how,
+    );
+    if let (Some(note), false) = (note, changed) {
+        eprintln!("note: {note}");
+    }
+    std::fs::write(
+        staging.join("scenario.toml"),
+        provenance::stamped(&stamps, &model.setup.scenario.to_toml()),
+    )?;
     describe(&model);
     eprintln!(
         "branching {} from {} at t = {:.4} µs (step {}){with}",
@@ -186,6 +243,13 @@ pub fn branch(
     state
         .existence
         .write_csv(&staging.join("existence.csv"), h, c.time + 0.5 * dt)?;
+    if INTERRUPTED.load(Ordering::SeqCst) {
+        let _ = std::fs::remove_dir_all(&staging);
+        bail!(
+            "interrupted while the branch was being made: {} was not written",
+            out.display()
+        );
+    }
     if out.exists() {
         // Checked empty above; rename does not replace a directory on every system.
         std::fs::remove_dir(out).with_context(|| format!("removing {}", out.display()))?;
@@ -196,8 +260,57 @@ pub fn branch(
     drive(model, state, writers, out)
 }
 
-/// Refuses a change to a key the checkpoint's state is built on, or to a stage the run
-/// has begun or finished beyond what it has done.
+/// `out` as given, checked to be new or empty and outside the parent's directory (which a
+/// branch only reads).
+fn new_directory(dir: &Path, out: &Path) -> anyhow::Result<PathBuf> {
+    let bad = |expected: &str| -> anyhow::Error {
+        ConfigError::Argument {
+            what: "the branch's output directory".into(),
+            value: out.display().to_string(),
+            expected: expected.into(),
+        }
+        .into()
+    };
+    if out.file_name().is_none() {
+        return Err(bad("a directory name (not `.` or `..`)"));
+    }
+    if out.exists() && std::fs::read_dir(out)?.next().is_some() {
+        return Err(bad(
+            "a new or empty directory (it holds files: a branch writes a new run)",
+        ));
+    }
+    // Where `out` would be: its nearest existing ancestor, resolved, then the rest.
+    let resolved = |p: &Path| -> PathBuf {
+        let mut rest = Vec::new();
+        let mut base = p.to_path_buf();
+        loop {
+            if let Ok(real) = std::fs::canonicalize(&base) {
+                return rest.iter().rev().fold(real, |acc, part| acc.join(part));
+            }
+            match (base.file_name().map(|n| n.to_os_string()), base.parent()) {
+                (Some(name), Some(up)) => {
+                    rest.push(name);
+                    base = if up.as_os_str().is_empty() {
+                        PathBuf::from(".")
+                    } else {
+                        up.to_path_buf()
+                    };
+                }
+                _ => return p.to_path_buf(),
+            }
+        }
+    };
+    if resolved(out).starts_with(resolved(dir)) {
+        return Err(bad(&format!(
+            "a directory outside the parent run's {} (a branch only reads the parent)",
+            dir.display()
+        )));
+    }
+    Ok(out.to_path_buf())
+}
+
+/// Refuses a change to a key the checkpoint's state is built on, to a stage that ended
+/// before the checkpoint, or to the checkpoint's own stage beyond lengthening it.
 fn kept_as_in_the_parent(
     parent: &Scenario,
     s: &Scenario,
@@ -252,26 +365,42 @@ fn kept_as_in_the_parent(
             });
         }
     }
+    // The checkpoint's own stage has run c.run.stage_step steps as the parent set it: it
+    // may go on longer, but as it began.
     let (was, is) = (&parent.stage[k], &s.stage[k]);
     let dt = s.numerics.dt;
+    let begun = |key: &str, value: String, parents: String| {
+        ConfigError::Value {
+        key: format!("stage[{k}].{key}"),
+        value,
+        expected: format!(
+            "{parents}, the parent run's: the checkpoint at {:.4} µs is {} steps into the stage (branch from a stage's end with --after-stage to change the next)",
+            c.time * 1e6,
+            c.run.stage_step
+        ),
+    }
+    };
     if was.name != is.name {
-        return Err(ConfigError::Value {
-            key: format!("stage[{k}].name"),
-            value: is.name.clone(),
-            expected: format!(
-                "`{}`, the parent run's: the checkpoint at {:.4} µs is in that stage",
-                was.name,
-                c.time * 1e6
-            ),
-        });
+        return Err(begun("name", is.name.clone(), format!("`{}`", was.name)));
+    }
+    if was.pressure_factor != is.pressure_factor {
+        return Err(begun(
+            "pressure_factor",
+            is.pressure_factor.to_string(),
+            was.pressure_factor.to_string(),
+        ));
+    }
+    if was.feed != is.feed {
+        return Err(begun("feed", is.feed.to_string(), was.feed.to_string()));
     }
     if steps_of(is.duration, dt) < c.run.stage_step {
         return Err(ConfigError::Value {
             key: format!("stage[{k}].duration"),
             value: format!("{:e}", is.duration),
             expected: format!(
-                "at least {:e} s: the checkpoint at {:.4} µs is that far into the stage",
-                c.run.stage_step as f64 * dt,
+                "at least {:.4} µs ({} steps): the checkpoint at {:.4} µs is that far into the stage",
+                c.run.stage_step as f64 * dt * 1e6,
+                c.run.stage_step,
                 c.time * 1e6
             ),
         });
@@ -288,7 +417,7 @@ fn stage_text(s: &Stage) -> String {
 
 /// A new, empty directory beside `out` to build the branch in (one left by a branch
 /// stopped while it was being made is cleared first).
-fn staging_dir(out: &Path) -> anyhow::Result<std::path::PathBuf> {
+fn staging_dir(out: &Path) -> anyhow::Result<PathBuf> {
     let name = out
         .file_name()
         .with_context(|| format!("{}: expected a directory name", out.display()))?;
@@ -297,41 +426,42 @@ fn staging_dir(out: &Path) -> anyhow::Result<std::path::PathBuf> {
         std::fs::remove_dir_all(&staging)
             .with_context(|| format!("clearing {}", staging.display()))?;
     }
+    std::fs::create_dir_all(staging.join("snapshots"))
+        .with_context(|| format!("creating {}", staging.display()))?;
     Ok(staging)
 }
 
-/// Copies the parent's outputs up to the checkpoint into `out`: the CSV files cut at the
-/// checkpoint's lengths, and the snapshots the checkpoint lists with the membrane's.
-fn copy_outputs(dir: &Path, out: &Path, c: &Checkpoint) -> anyhow::Result<()> {
-    std::fs::create_dir_all(out.join("snapshots"))
-        .with_context(|| format!("creating output directory {}", out.display()))?;
+/// Copies the parent's outputs up to the checkpoint whose run state is `st` into `to`:
+/// the CSV files cut at the checkpoint's lengths, and the snapshots it lists with the
+/// membrane's (`existence.csv` is written from the state).
+fn copy_outputs(dir: &Path, to: &Path, st: &super::RunState) -> anyhow::Result<()> {
     for (name, len) in [
-        ("timeseries.csv", c.run.timeseries_len),
-        ("particles.csv", c.run.particles_len),
+        ("timeseries.csv", st.timeseries_len),
+        ("particles.csv", st.particles_len),
     ] {
         let from = dir.join(name);
-        let bytes = std::fs::read(&from).with_context(|| format!("reading {}", from.display()))?;
-        let Some(head) = bytes.get(..len as usize) else {
+        let src =
+            std::fs::File::open(&from).with_context(|| format!("reading {}", from.display()))?;
+        let have = src.metadata()?.len();
+        if have < len {
             bail!(
-                "{} is {} bytes, shorter than the {len} its checkpoint counts: it was cut or rewritten after the checkpoint",
-                from.display(),
-                bytes.len()
+                "{} is {have} bytes, shorter than the {len} its checkpoint counts: it was cut or rewritten after the checkpoint",
+                from.display()
             );
-        };
-        std::fs::write(out.join(name), head)?;
+        }
+        let mut dst = std::fs::File::create(to.join(name))?;
+        std::io::copy(&mut std::io::Read::take(src, len), &mut dst)?;
+        dst.flush()?;
+        dst.sync_all()?;
     }
-    let snapshots = c
-        .run
-        .field_snapshots
-        .iter()
-        .chain(&c.run.particle_snapshots);
+    let snapshots = st.field_snapshots.iter().chain(&st.particle_snapshots);
     let membrane = "snapshots/membrane.vti".to_string();
     for name in snapshots.map(|(_, n)| n).chain([&membrane]) {
         let from = dir.join(name);
         if name == &membrane && !from.exists() {
             continue;
         }
-        std::fs::copy(&from, out.join(name)).with_context(|| {
+        std::fs::copy(&from, to.join(name)).with_context(|| {
             format!(
                 "copying {} (a snapshot the checkpoint lists)",
                 from.display()

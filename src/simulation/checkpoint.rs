@@ -22,6 +22,13 @@ use super::RunState;
 pub const FORMAT: u32 = 3;
 pub const FILE: &str = "checkpoint";
 
+/// The checkpoint kept from the end of stage `k` (0-based) of a run that went on past it,
+/// for `foulsim branch --after-stage k`: the running `checkpoint` is replaced as the run
+/// goes on, this one stays.
+pub fn after_stage(k: usize) -> String {
+    format!("{FILE}.after-stage-{k}")
+}
+
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Checkpoint {
     pub format: u32,
@@ -52,9 +59,27 @@ impl Checkpoint {
         Ok(())
     }
 
+    /// Keeps a copy of `dir/checkpoint` as `dir/name` (through a temporary file and a
+    /// rename, as the checkpoint itself).
+    pub fn keep_as(dir: &Path, name: &str) -> anyhow::Result<()> {
+        let tmp = dir.join(format!("{name}.tmp"));
+        std::fs::copy(dir.join(FILE), &tmp)
+            .with_context(|| format!("copying {FILE} to {}", tmp.display()))?;
+        std::fs::File::open(&tmp)?.sync_all()?;
+        std::fs::rename(&tmp, dir.join(name))
+            .with_context(|| format!("renaming {} over {name}", tmp.display()))?;
+        Ok(())
+    }
+
     /// Reads `dir/checkpoint`; `None` when there is none.
     pub fn read(dir: &Path) -> anyhow::Result<Option<Checkpoint>> {
-        let path = dir.join(FILE);
+        Self::read_file(&dir.join(FILE))
+    }
+
+    /// Reads a checkpoint file (`checkpoint`, or a stage's end, [`after_stage`]); `None`
+    /// when there is none.
+    pub fn read_file(path: &Path) -> anyhow::Result<Option<Checkpoint>> {
+        let path = path.to_path_buf();
         let bytes = match std::fs::read(&path) {
             Ok(b) => b,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),

@@ -204,6 +204,9 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
     for stale in [checkpoint::FILE, "summary.json", "existence.csv"] {
         let _ = std::fs::remove_file(out.join(stale));
     }
+    for k in 0..setup.scenario.stage.len() {
+        let _ = std::fs::remove_file(out.join(checkpoint::after_stage(k)));
+    }
     std::fs::write(
         out.join("scenario.toml"),
         provenance::stamped(&[provenance::started()], &setup.scenario.to_toml()),
@@ -697,11 +700,16 @@ fn drive(
             }
             progress.update(model.steps, model.time, j);
             let interrupted = INTERRUPTED.load(Ordering::SeqCst);
-            if model.steps.is_multiple_of(checkpoint_every) || interrupted || end_of_run {
+            if model.steps.is_multiple_of(checkpoint_every) || interrupted || last {
                 // At a stage's last step the checkpoint holds stage_step = steps: a
                 // resumed run skips the finished stage's loop and begins the next. The
-                // run's end has one too, from which `resume --until` carries it on.
+                // run's end has one too, from which `resume --until` carries it on. Every
+                // stage's end has one, kept beside the running one for `branch
+                // --after-stage`.
                 write_checkpoint(&model, &mut st, &mut writers, started, out)?;
+                if last && !end_of_run {
+                    Checkpoint::keep_as(out, &checkpoint::after_stage(st.stage))?;
+                }
                 // The profiles finished so far, readable while the run goes on or after
                 // it was stopped (the checkpoint holds them for the resumed run); the
                 // run's end writes them once, after the loop.
