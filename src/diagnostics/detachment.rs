@@ -6,8 +6,9 @@
 //! - a pore's wall when x0 ≤ x ≤ x1,
 //! - the permeate face when x > x1 (the exit rim included).
 //!
-//! At the end each is on the same surface (`kept`), on another one, off the membrane
-//! but still in the box (`detached`), or out of it (`gone`: washed away at the feed end,
+//! At the end each is on the same surface (`kept`), on another one, touching none but
+//! still in the box, in the suspension or on other particles only (`detached`), or out
+//! of it (`gone`: washed away at the feed end,
 //! or passed at the permeate end). The paper leaves particles on both faces after its
 //! backwash and none in the pores (§3.3); which surfaces hold their particles is what
 //! decides the existence and the effective pore area after it.
@@ -35,7 +36,8 @@ pub struct SurfaceFate {
     pub to_feed_face: usize,
     pub to_pore_wall: usize,
     pub to_permeate_face: usize,
-    /// Off the membrane, still in the box.
+    /// Touching no membrane surface, still in the box: in the suspension, or resting on
+    /// other particles only.
     pub detached: usize,
     /// Out of the box (washed away or passed).
     pub gone: usize,
