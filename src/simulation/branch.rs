@@ -21,12 +21,11 @@ use anyhow::{bail, Context};
 
 use super::checkpoint::{self, Checkpoint};
 use super::{
-    describe, drive, ending_at, note_no_existence_after, steps_of, with_existence_times,
+    describe, drive, ending_at, note_no_existence_after, restored, steps_of, with_existence_times,
     write_checkpoint, write_collections, Summary, Writers, INTERRUPTED,
 };
 use crate::config::setup::Setup;
 use crate::config::{parse_named_scenario, ConfigError, Scenario, Stage};
-use crate::model::Model;
 use crate::output::provenance;
 
 /// The keys the checkpoint's state, its clean flux J0 and its rows' resistances are
@@ -152,35 +151,15 @@ pub fn branch(
     note_no_existence_after(&s, c.time);
     s.check_memory()?;
 
-    let setup = Setup::new(s);
-    let particles = c
-        .particles
-        .as_ref()
-        .map_or_else(Vec::new, |p| p.particles.clone());
-    let mut model = Model::with_particles(setup, particles);
-    if c.particles.is_some() && model.coupling.is_none() {
+    let parent_has_particles = c.particles.is_some();
+    let (model, mut state) = restored(Setup::new(s), c, &added, changed);
+    if parent_has_particles && model.coupling.is_none() {
         return Err(ConfigError::Value {
             key: "particles.concentration".into(),
             value: model.setup.scenario.particles.concentration.to_string(),
             expected: "a feed that goes on (a concentration above 0 and a stage with feed = true): the parent run has particles, and without them or a feed the branch would drop its particle state".into(),
         }
         .into());
-    }
-    model.fluid.restore(c.fluid);
-    if let (Some(coupling), Some(p)) = (model.coupling.as_mut(), c.particles) {
-        coupling.system.restore(p);
-        if changed {
-            // The forces kept are the parent's laws': evaluate them afresh.
-            coupling.system.forget_forces();
-        }
-        coupling.passed = c.passed;
-        coupling.washed_away = c.washed_away;
-    }
-    model.time = c.time;
-    model.steps = c.steps;
-    let mut state = c.run;
-    for &t in &added {
-        state.existence.add_time(t, model.fluid.grid.nx);
     }
 
     // The branch is made in a staging directory beside `out` and renamed to it once it
@@ -199,11 +178,11 @@ pub fn branch(
         parent_name.display(),
         from.after_stage
             .map_or(String::new(), |k| format!(" (the end of stage[{k}])")),
-        c.time * 1e6
+        model.time * 1e6
     );
     let (stamps, note) = provenance::on_continue(
         provenance::stamps_of_run(dir),
-        c.time,
+        model.time,
         provenance::BUILD,
         &how,
     );
@@ -219,8 +198,8 @@ pub fn branch(
         "branching {} from {} at t = {:.4} µs (step {}){with}",
         out.display(),
         dir.display(),
-        c.time * 1e6,
-        c.steps
+        model.time * 1e6,
+        model.steps
     );
     let appending = |dir: &Path| -> anyhow::Result<Writers> {
         let open = |name: &str| -> anyhow::Result<csv::Writer<std::fs::File>> {
@@ -242,7 +221,7 @@ pub fn branch(
     let (h, dt) = (model.fluid.grid.h, model.setup.scenario.numerics.dt);
     state
         .existence
-        .write_csv(&staging.join("existence.csv"), h, c.time + 0.5 * dt)?;
+        .write_csv(&staging.join("existence.csv"), h, model.time + 0.5 * dt)?;
     if INTERRUPTED.load(Ordering::SeqCst) {
         let _ = std::fs::remove_dir_all(&staging);
         bail!(

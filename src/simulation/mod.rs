@@ -278,6 +278,34 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
 /// as if it had been started with that duration. `existence_times` (s) are added to
 /// `output.existence_times`; each one's window must come after the checkpoint, since the
 /// steps before it were not sampled.
+/// The model and run state that checkpoint `c` holds, on `setup` (its scenario, perhaps
+/// lengthened or changed), with existence profiles begun at the `added` times. Where
+/// `laws_changed`, the forces kept are those of the checkpoint's laws and are evaluated
+/// afresh at the first step. Shared by `resume` and `branch`.
+fn restored(setup: Setup, c: Checkpoint, added: &[f64], laws_changed: bool) -> (Model, RunState) {
+    let particles = c
+        .particles
+        .as_ref()
+        .map_or_else(Vec::new, |p| p.particles.clone());
+    let mut model = Model::with_particles(setup, particles);
+    model.fluid.restore(c.fluid);
+    if let (Some(coupling), Some(p)) = (model.coupling.as_mut(), c.particles) {
+        coupling.system.restore(p);
+        if laws_changed {
+            coupling.system.forget_forces();
+        }
+        coupling.passed = c.passed;
+        coupling.washed_away = c.washed_away;
+    }
+    model.time = c.time;
+    model.steps = c.steps;
+    let mut state = c.run;
+    for &t in added {
+        state.existence.add_time(t, model.fluid.grid.nx);
+    }
+    (model, state)
+}
+
 pub fn resume(dir: &Path, until: Option<f64>, existence_times: &[f64]) -> anyhow::Result<Summary> {
     let Some(c) = Checkpoint::read(dir)? else {
         let path = dir.join("scenario.toml");
@@ -316,30 +344,13 @@ pub fn resume(dir: &Path, until: Option<f64>, existence_times: &[f64]) -> anyhow
         eprintln!("note: {note}");
     }
     std::fs::write(&toml_path, provenance::stamped(&made, &s.to_toml()))?;
-    let setup = Setup::new(s);
-    let particles = c
-        .particles
-        .as_ref()
-        .map_or_else(Vec::new, |p| p.particles.clone());
-    let mut model = Model::with_particles(setup, particles);
-    model.fluid.restore(c.fluid);
-    if let (Some(coupling), Some(p)) = (model.coupling.as_mut(), c.particles) {
-        coupling.system.restore(p);
-        coupling.passed = c.passed;
-        coupling.washed_away = c.washed_away;
-    }
-    model.time = c.time;
-    model.steps = c.steps;
-    let mut state = c.run;
-    for &t in &added {
-        state.existence.add_time(t, model.fluid.grid.nx);
-    }
+    let (model, state) = restored(Setup::new(s), c, &added, false);
     describe(&model);
     eprintln!(
         "resuming {} at t = {:.4} µs (step {})",
         dir.display(),
-        c.time * 1e6,
-        c.steps
+        model.time * 1e6,
+        model.steps
     );
     let reopen = |name: &str, len: u64| -> anyhow::Result<csv::Writer<std::fs::File>> {
         let path = dir.join(name);
