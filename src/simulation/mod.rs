@@ -271,13 +271,6 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
     drive(model, state, writers, out)
 }
 
-/// Continues the run in `dir` from its checkpoint (or from the start, with its
-/// `scenario.toml`, when it wrote none), cutting `timeseries.csv` and `particles.csv` back
-/// to the checkpoint and rewriting what came after. With `until` (s) the last stage is
-/// lengthened so that the run ends then: a finished run goes on from its end checkpoint,
-/// as if it had been started with that duration. `existence_times` (s) are added to
-/// `output.existence_times`; each one's window must come after the checkpoint, since the
-/// steps before it were not sampled.
 /// The model and run state that checkpoint `c` holds, on `setup` (its scenario, perhaps
 /// lengthened or changed), with existence profiles begun at the `added` times. Where
 /// `laws_changed`, the forces kept are those of the checkpoint's laws and are evaluated
@@ -306,6 +299,13 @@ fn restored(setup: Setup, c: Checkpoint, added: &[f64], laws_changed: bool) -> (
     (model, state)
 }
 
+/// Continues the run in `dir` from its checkpoint (or from the start, with its
+/// `scenario.toml`, when it wrote none), cutting `timeseries.csv` and `particles.csv` back
+/// to the checkpoint and rewriting what came after. With `until` (s) the last stage is
+/// lengthened so that the run ends then: a finished run goes on from its end checkpoint,
+/// as if it had been started with that duration. `existence_times` (s) are added to
+/// `output.existence_times`; each one's window must come after the checkpoint, since the
+/// steps before it were not sampled.
 pub fn resume(dir: &Path, until: Option<f64>, existence_times: &[f64]) -> anyhow::Result<Summary> {
     let Some(c) = Checkpoint::read(dir)? else {
         let path = dir.join("scenario.toml");
