@@ -667,8 +667,20 @@ fn describe_blocking_laws(b: &foulsim::diagnostics::blocking_laws::BlockingLaws)
                 format!("{} (rms {:.1} % of J)", l.law, 100.0 * l.relative_rms)
             })
     };
+    // What an n outside the laws means, once per span that has one.
+    let beyond = [
+        ("the stage", Some(&b.exponent)),
+        ("the first half", b.first_half.as_ref()),
+        ("the second half", b.second_half.as_ref()),
+    ]
+    .into_iter()
+    .filter_map(|(span, e)| {
+        e?.beyond_laws()
+            .map(|m| format!("; over {span}, n lies {m}"))
+    })
+    .collect::<String>();
     format!(
-        "Hermia's exponent n of J(V) (2 complete blocking, 1.5 standard, 1 intermediate, 0 cake): {} over the stage, {} then {} over its halves; best named law: {}{}",
+        "Hermia's exponent n of J(V) (2 complete blocking, 1.5 standard, 1 intermediate, 0 cake): {} over the stage, {} then {} over its halves; best named law: {}{}{}",
         exponent(Some(&b.exponent)),
         exponent(b.first_half.as_ref()),
         exponent(b.second_half.as_ref()),
@@ -677,6 +689,7 @@ fn describe_blocking_laws(b: &foulsim::diagnostics::blocking_laws::BlockingLaws)
             format!("; {} row(s) with J ≤ 0 left out", b.left_out)
         } else {
             String::new()
-        }
+        },
+        beyond
     )
 }

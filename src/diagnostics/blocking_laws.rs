@@ -43,12 +43,16 @@ pub const EXPONENT_RANGE: [f64; 2] = [-2.0, 5.0];
 /// The scan's steps per unit of n (a step of 0.05; each named law lies on the scan).
 pub const EXPONENT_STEPS_PER_UNIT: f64 = 20.0;
 
+/// The exponents that bound Hermia's laws: the cake's and complete blocking's.
+pub const CAKE_EXPONENT: f64 = 0.0;
+pub const COMPLETE_BLOCKING_EXPONENT: f64 = 2.0;
+
 /// Hermia's four named laws, by exponent.
 pub const CLASSIC_LAWS: [(f64, &str); 4] = [
-    (2.0, "complete blocking"),
+    (COMPLETE_BLOCKING_EXPONENT, "complete blocking"),
     (1.5, "standard blocking"),
     (1.0, "intermediate blocking"),
-    (0.0, "cake filtration"),
+    (CAKE_EXPONENT, "cake filtration"),
 ];
 
 /// One law fitted to J(V).
@@ -127,6 +131,23 @@ impl HermiaExponent {
         EXPONENT_RANGE
             .into_iter()
             .find(|&end| (self.n - end).abs() < 1e-6)
+    }
+
+    /// Where the whole range of n lies outside Hermia's laws (0 … 2), what that means,
+    /// so that such an n is not read as a law: below 0 the flux falls ever slower, more
+    /// so than under a growing cake (fouling levelling off); above 2 faster than by pores
+    /// sealed one at a time (a pore's last gaps closing at once). None where the range
+    /// reaches the laws or n is undetermined.
+    pub fn beyond_laws(&self) -> Option<&'static str> {
+        if !self.is_determined() {
+            None
+        } else if self.range[1] < CAKE_EXPONENT {
+            Some("below the cake's 0: the flux falls ever slower, more so than under a growing cake, as where fouling levels off; not one of Hermia's laws")
+        } else if self.range[0] > COMPLETE_BLOCKING_EXPONENT {
+            Some("above complete blocking's 2: the flux falls faster than by pores sealed one at a time, as where a pore's last gaps close at once; not one of Hermia's laws")
+        } else {
+            None
+        }
     }
 
     /// "n [low, high]" to two decimals, as `run`/`report` print it and the plots label
@@ -633,6 +654,30 @@ mod tests {
         let e = fit_exponent(&v, &law(1.5)).unwrap();
         assert_eq!(e.scan_end(), None);
         assert!(e.with_range().unwrap().starts_with("1.50 ["), "{e:?}");
+    }
+
+    /// An exponent whose whole range lies below 0 or above 2 is flagged as beyond
+    /// Hermia's laws, and one inside them, at their bounds or undetermined is not.
+    #[test]
+    fn an_exponent_outside_zero_to_two_is_flagged() {
+        let v: Vec<f64> = (0..60).map(|i| i as f64 * 2e-8).collect();
+        let law = |n: f64| -> Vec<f64> {
+            let k = (0.2f64.powf(n - 1.0) - 0.8f64.powf(n - 1.0)) / ((1.0 - n) * v[59]);
+            v.iter()
+                .map(|&vi| hermia_flux(n, k, 0.0, 0.8, vi))
+                .collect()
+        };
+        let flag = |n: f64| fit_exponent(&v, &law(n)).unwrap().beyond_laws();
+        assert!(flag(-1.0).unwrap().starts_with("below the cake's 0"));
+        assert!(flag(3.0)
+            .unwrap()
+            .starts_with("above complete blocking's 2"));
+        for n in [0.0, 0.5, 1.5, 2.0] {
+            assert_eq!(flag(n), None, "n = {n}");
+        }
+        // A flux that does not fall: every n fits, none is flagged.
+        let steady = fit_exponent(&v, &[0.5; 60]).unwrap();
+        assert_eq!(steady.beyond_laws(), None);
     }
 
     /// A flux that does not fall fits every law alike: the range is the whole scan. Too
