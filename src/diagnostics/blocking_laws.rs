@@ -43,8 +43,9 @@ pub const EXPONENT_RANGE: [f64; 2] = [-2.0, 5.0];
 /// The scan's steps per unit of n (a step of 0.05; each named law lies on the scan).
 pub const EXPONENT_STEPS_PER_UNIT: f64 = 20.0;
 
-/// The exponents that bound Hermia's laws: the cake's and complete blocking's.
+/// The smallest exponent of Hermia's laws, the cake's.
 pub const CAKE_EXPONENT: f64 = 0.0;
+/// The largest, complete blocking's.
 pub const COMPLETE_BLOCKING_EXPONENT: f64 = 2.0;
 
 /// Hermia's four named laws, by exponent.
@@ -133,18 +134,21 @@ impl HermiaExponent {
             .find(|&end| (self.n - end).abs() < 1e-6)
     }
 
-    /// Where the whole range of n lies outside Hermia's laws (0 … 2), what that means,
-    /// so that such an n is not read as a law: below 0 the flux falls ever slower, more
-    /// so than under a growing cake (fouling levelling off); above 2 faster than by pores
-    /// sealed one at a time (a pore's last gaps closing at once). None where the range
-    /// reaches the laws or n is undetermined.
+    /// Where the whole range of n lies outside Hermia's laws (0 … 2) and the flux falls
+    /// (k > 0), what that means, so that such an n is not read as a law. From dJ/dV =
+    /// −k J^(2−n): below 0 the fall of J in V slows as J falls, more so than under a
+    /// growing cake (|dJ/dV| ∝ J²), as where fouling levels off; above 2 it steepens as J
+    /// falls, where complete blocking's is steady in V, as where a pore's last gaps close
+    /// at once. None where the range reaches the laws, n is undetermined (its range is
+    /// the whole scan) or the flux rises. The range takes the residuals as independent
+    /// (a lower bound for a flux that falls by steps), and so does the flag.
     pub fn beyond_laws(&self) -> Option<&'static str> {
-        if !self.is_determined() {
+        if !self.is_determined() || self.fit.k <= 0.0 {
             None
         } else if self.range[1] < CAKE_EXPONENT {
-            Some("below the cake's 0: the flux falls ever slower, more so than under a growing cake, as where fouling levels off; not one of Hermia's laws")
+            Some("below the cake's 0: J's fall in V slows as it falls, more so than under a growing cake, as where fouling levels off")
         } else if self.range[0] > COMPLETE_BLOCKING_EXPONENT {
-            Some("above complete blocking's 2: the flux falls faster than by pores sealed one at a time, as where a pore's last gaps close at once; not one of Hermia's laws")
+            Some("above complete blocking's 2: J's fall in V steepens as it falls, as where a pore's last gaps close at once")
         } else {
             None
         }
@@ -635,14 +639,7 @@ mod tests {
     #[test]
     fn an_exponent_past_the_scan_is_a_bound() {
         let v: Vec<f64> = (0..60).map(|i| i as f64 * 2e-8).collect();
-        // Hermia's law of exponent n through J = 0.8 m/s at V = 0, with k chosen so that
-        // J falls to 0.2 m/s over the span.
-        let law = |n: f64| -> Vec<f64> {
-            let k = (0.2f64.powf(n - 1.0) - 0.8f64.powf(n - 1.0)) / ((1.0 - n) * v[59]);
-            v.iter()
-                .map(|&vi| hermia_flux(n, k, 0.0, 0.8, vi))
-                .collect()
-        };
+        let law = |n: f64| falling_law(&v, n);
         for (n, end, text) in [
             (-3.0, -2.0, "≤ -2.00 (the scan's end)"),
             (6.0, 5.0, "≥ 5.00 (the scan's end)"),
@@ -656,28 +653,55 @@ mod tests {
         assert!(e.with_range().unwrap().starts_with("1.50 ["), "{e:?}");
     }
 
+    /// Hermia's law of exponent n through J = 0.8 m/s at V = 0 at each of `v`, with k
+    /// chosen so that J falls to 0.2 m/s at the last (n ≠ 1).
+    fn falling_law(v: &[f64], n: f64) -> Vec<f64> {
+        let last = *v.last().expect("points");
+        let k = (0.2f64.powf(n - 1.0) - 0.8f64.powf(n - 1.0)) / ((1.0 - n) * last);
+        v.iter()
+            .map(|&vi| hermia_flux(n, k, 0.0, 0.8, vi))
+            .collect()
+    }
+
     /// An exponent whose whole range lies below 0 or above 2 is flagged as beyond
-    /// Hermia's laws, and one inside them, at their bounds or undetermined is not.
+    /// Hermia's laws, also where the range is clipped at the scan's end; one inside them,
+    /// at their bounds, with a range that reaches them, undetermined, or of a rising flux
+    /// is not.
     #[test]
     fn an_exponent_outside_zero_to_two_is_flagged() {
         let v: Vec<f64> = (0..60).map(|i| i as f64 * 2e-8).collect();
-        let law = |n: f64| -> Vec<f64> {
-            let k = (0.2f64.powf(n - 1.0) - 0.8f64.powf(n - 1.0)) / ((1.0 - n) * v[59]);
-            v.iter()
-                .map(|&vi| hermia_flux(n, k, 0.0, 0.8, vi))
-                .collect()
-        };
-        let flag = |n: f64| fit_exponent(&v, &law(n)).unwrap().beyond_laws();
-        assert!(flag(-1.0).unwrap().starts_with("below the cake's 0"));
-        assert!(flag(3.0)
-            .unwrap()
-            .starts_with("above complete blocking's 2"));
-        for n in [0.0, 0.5, 1.5, 2.0] {
-            assert_eq!(flag(n), None, "n = {n}");
+        let flag = |j: &[f64]| fit_exponent(&v, j).unwrap().beyond_laws();
+        for n in [-1.0, -3.0] {
+            assert!(flag(&falling_law(&v, n))
+                .unwrap()
+                .starts_with("below the cake's 0"));
         }
+        for n in [3.0, 6.0] {
+            assert!(flag(&falling_law(&v, n))
+                .unwrap()
+                .starts_with("above complete blocking's 2"));
+        }
+        for n in [0.0, 0.5, 1.5, 2.0] {
+            assert_eq!(flag(&falling_law(&v, n)), None, "n = {n}");
+        }
+        // n = 2.15 under a ±15 % ripple (a fixed pattern, not a random one): the best n
+        // lies above 2 but its range reaches 2, so it is not flagged.
+        let rippled: Vec<f64> = falling_law(&v, 2.15)
+            .iter()
+            .enumerate()
+            .map(|(i, j)| j * (1.0 + 0.15 * (2.7 * i as f64).sin()))
+            .collect();
+        let e = fit_exponent(&v, &rippled).unwrap();
+        assert!(e.n > 2.0 && e.range[0] < 2.0, "{e:?}");
+        assert_eq!(e.beyond_laws(), None);
+        // A flux that rises along a law's form (k < 0) is not said to fall.
+        let mut rising = falling_law(&v, 3.0);
+        rising.reverse();
+        let e = fit_exponent(&v, &rising).unwrap();
+        assert!(e.fit.k < 0.0, "{e:?}");
+        assert_eq!(e.beyond_laws(), None);
         // A flux that does not fall: every n fits, none is flagged.
-        let steady = fit_exponent(&v, &[0.5; 60]).unwrap();
-        assert_eq!(steady.beyond_laws(), None);
+        assert_eq!(flag(&[0.5; 60]), None);
     }
 
     /// A flux that does not fall fits every law alike: the range is the whole scan. Too
