@@ -399,6 +399,13 @@ pub struct ParticleState {
     peak_overlap: f64,
 }
 
+impl ParticleState {
+    /// The contacts whose tangential springs are kept.
+    pub fn contacts(&self) -> usize {
+        self.springs.len()
+    }
+}
+
 /// The particles, their interactions, the contact history and the integrator.
 #[derive(Debug, Clone)]
 pub struct ParticleSystem {

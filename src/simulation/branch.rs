@@ -407,15 +407,9 @@ fn copy_outputs(dir: &Path, to: &Path, st: &super::RunState) -> anyhow::Result<(
         ("particles.csv", st.particles_len),
     ] {
         let from = dir.join(name);
+        super::holds_checkpoint_rows(&from, len)?;
         let src =
             std::fs::File::open(&from).with_context(|| format!("reading {}", from.display()))?;
-        let have = src.metadata()?.len();
-        if have < len {
-            bail!(
-                "{} is {have} bytes, shorter than the {len} its checkpoint counts: it was cut or rewritten after the checkpoint",
-                from.display()
-            );
-        }
         let mut dst = std::fs::File::create(to.join(name))?;
         std::io::copy(&mut std::io::Read::take(src, len), &mut dst)?;
         dst.flush()?;

@@ -46,7 +46,7 @@ pub struct Checkpoint {
 impl Checkpoint {
     /// Writes `dir/checkpoint` atomically.
     pub fn write(&self, dir: &Path) -> anyhow::Result<()> {
-        let bytes = postcard::to_allocvec(self).context("serialising the checkpoint")?;
+        let bytes = self.to_bytes()?;
         let tmp = dir.join(format!("{FILE}.tmp"));
         {
             let mut f = std::fs::File::create(&tmp)
@@ -57,6 +57,11 @@ impl Checkpoint {
         std::fs::rename(&tmp, dir.join(FILE))
             .with_context(|| format!("renaming {} over {FILE}", tmp.display()))?;
         Ok(())
+    }
+
+    /// The bytes of the checkpoint file.
+    pub fn to_bytes(&self) -> anyhow::Result<Vec<u8>> {
+        postcard::to_allocvec(self).context("serialising the checkpoint")
     }
 
     /// Keeps a copy of `dir/checkpoint` as `dir/name` (through a temporary file and a

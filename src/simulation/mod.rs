@@ -141,6 +141,7 @@ impl Writers {
         let open = |name: &str, len: Option<u64>| -> anyhow::Result<csv::Writer<std::fs::File>> {
             let path = dir.join(name);
             if let Some(len) = len {
+                holds_checkpoint_rows(&path, len)?;
                 OpenOptions::new()
                     .write(true)
                     .open(&path)
@@ -167,6 +168,22 @@ impl Writers {
             self.particles.get_ref().metadata()?.len(),
         ))
     }
+}
+
+/// Refuses an output shorter than its length at the checkpoint (`set_len` would pad it
+/// with zero bytes): a file cut short, or another run's, does not hold the rows up to
+/// the checkpoint.
+pub(super) fn holds_checkpoint_rows(path: &Path, len: u64) -> anyhow::Result<()> {
+    let found = std::fs::metadata(path)
+        .with_context(|| format!("reading {}", path.display()))?
+        .len();
+    anyhow::ensure!(
+        found >= len,
+        "{} is {found} bytes, shorter than the {len} it had at the checkpoint: it was cut or \
+         rewritten after the checkpoint, or is another run's",
+        path.display()
+    );
+    Ok(())
 }
 
 pub(crate) fn steps_of(duration: f64, dt: f64) -> u64 {
@@ -287,7 +304,9 @@ pub fn run(setup: Setup, out: &Path) -> anyhow::Result<Summary> {
         particles: pw,
     };
     let (timeseries_len, particles_len) = writers.lengths()?;
-    fields::write_membrane(&model, &out.join("snapshots").join("membrane.vti"))?;
+    let membrane = out.join("snapshots").join("membrane.vti");
+    fields::write_membrane(&model, &membrane)
+        .with_context(|| format!("writing {}", membrane.display()))?;
     let state = RunState {
         stage: 0,
         stage_step: 0,
@@ -382,6 +401,8 @@ pub fn resume(dir: &Path, until: Option<f64>, existence_times: &[f64]) -> anyhow
         note_no_existence_after(&s, c.time);
     }
     s.check_memory()?;
+    holds_checkpoint_rows(&dir.join("timeseries.csv"), c.run.timeseries_len)?;
+    holds_checkpoint_rows(&dir.join("particles.csv"), c.run.particles_len)?;
     // scenario.toml: the run as it now is (lengthened, more profile times), its stamps
     // with this resume's added.
     let toml_path = dir.join("scenario.toml");
@@ -392,6 +413,7 @@ pub fn resume(dir: &Path, until: Option<f64>, existence_times: &[f64]) -> anyhow
     }
     std::fs::write(&toml_path, provenance::stamped(&made, &s.to_toml()))?;
     let (model, state) = restored(Setup::new(s), c, &added, false);
+    ensure_snapshot_dir(&model, dir)?;
     describe(&model);
     eprintln!(
         "resuming {} at t = {:.4} µs (step {})",
@@ -404,6 +426,21 @@ pub fn resume(dir: &Path, until: Option<f64>, existence_times: &[f64]) -> anyhow
     let _ = std::fs::remove_file(dir.join("summary.json"));
     let writers = Writers::append_to(dir, Some((state.timeseries_len, state.particles_len)))?;
     drive(model, state, writers, dir)
+}
+
+/// A run's `snapshots/` with its membrane, made again where it was removed (to save
+/// space, or a run copied without it): the snapshots still to come go there, and
+/// `run.pvd` names the membrane.
+fn ensure_snapshot_dir(model: &Model, dir: &Path) -> anyhow::Result<()> {
+    let snapshots = dir.join("snapshots");
+    std::fs::create_dir_all(&snapshots)
+        .with_context(|| format!("creating {}", snapshots.display()))?;
+    let membrane = snapshots.join("membrane.vti");
+    if !membrane.exists() {
+        fields::write_membrane(model, &membrane)
+            .with_context(|| format!("writing {}", membrane.display()))?;
+    }
+    Ok(())
 }
 
 /// A run carried on with `--until` records no existence profile in the added time unless
@@ -827,12 +864,16 @@ fn write_snapshot(
     out: &Path,
 ) -> anyhow::Result<()> {
     let name = format!("fields_{:06}.vti", st.field_snapshots.len());
-    fields::write_fields(model, pressure_factor, &out.join("snapshots").join(&name))?;
+    let path = out.join("snapshots").join(&name);
+    fields::write_fields(model, pressure_factor, &path)
+        .with_context(|| format!("writing {}", path.display()))?;
     st.field_snapshots
         .push((model.time, format!("snapshots/{name}")));
     if model.coupling.is_some() {
         let name = format!("particles_{:06}.vtp", st.particle_snapshots.len());
-        particle_out::write_points(&out.join("snapshots").join(&name), model.particles())?;
+        let path = out.join("snapshots").join(&name);
+        particle_out::write_points(&path, model.particles())
+            .with_context(|| format!("writing {}", path.display()))?;
         st.particle_snapshots
             .push((model.time, format!("snapshots/{name}")));
     }
