@@ -307,8 +307,7 @@ pub fn finish(dir: &Path, mut summary: Summary) -> anyhow::Result<Summary> {
     let (scenario, text) = read_scenario_and_text(dir)?;
     summary.made_by = crate::output::provenance::stamps(&text);
     let rows = timeseries::read(&dir.join("timeseries.csv"))?;
-    // The whole |D| Lx drops across the membrane and its deposit (DESIGN.md §2).
-    let tmp0 = scenario.drive.pressure_gradient.abs() * scenario.domain.length[0];
+    let tmp0 = scenario.transmembrane_pressure();
     let mu = scenario.fluid.viscosity;
     let settle = settle_time(&summary);
     // Rm on the pressure J0 was found at; 0 without J0, which leaves no deposit reading.

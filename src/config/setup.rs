@@ -69,8 +69,7 @@ impl Setup {
         let membrane = MembraneGeometry::from_scenario(&scenario);
         let nu = scenario.fluid.viscosity / scenario.fluid.density;
         let substeps = choose_substeps(nu, n.dt, h, n.interface_width, n.viscous_substeps);
-        let grid_lengths = grid.lengths();
-        let tmp = scenario.drive.pressure_gradient.abs() * grid_lengths[0];
+        let tmp = scenario.transmembrane_pressure();
         let debye = debye_length(&scenario.fluid);
         let flux = references::dagan_membrane_flux(
             tmp,

@@ -105,6 +105,14 @@ impl Scenario {
         self.particles.diameter / f64::from(self.numerics.cells_per_diameter)
     }
 
+    /// The transmembrane pressure at pressure factor 1, Pa: the whole |D| Lx drops across
+    /// the membrane and its deposit (DESIGN.md §2), Lx the grid's length (whole cells).
+    /// The one value behind the membrane resistance and every stage's Rt.
+    pub fn transmembrane_pressure(&self) -> f64 {
+        let h = self.cell_size();
+        self.drive.pressure_gradient.abs() * (self.domain.length[0] / h).round() * h
+    }
+
     /// Cells of the grid (each length over h, rounded).
     fn cell_count(&self) -> f64 {
         let h = self.cell_size();
