@@ -1,133 +1,199 @@
 //! Checkpoints written by earlier builds (DESIGN.md §6 `checkpoint`). A checkpoint is
-//! postcard, read by position: a field added, removed or retyped without bumping
-//! `checkpoint::FORMAT` misreads every older checkpoint, and a test that writes and reads
-//! with the same build cannot see it. So each format keeps one checkpoint, written once by
-//! the build that introduced it (`tests/fixtures/checkpoint-format-N`, the run of
-//! `tests/fixtures/checkpoint-fixture.toml` at the end of its filtration), and every later
-//! build must read it back exactly and resume it — or, once the format is bumped, refuse
-//! it by number.
+//! postcard, read by position: a field added, removed, reordered or retyped, or an enum's
+//! variants reordered, without bumping `checkpoint::FORMAT` misreads every older
+//! checkpoint, and a test that writes and reads with one build cannot see it. So each
+//! format keeps its checkpoints, `tests/fixtures/checkpoint-format-N-CASE`, one per run of
+//! `tests/fixtures/checkpoint-CASE.toml`, each at the end of that run's first stage, with
+//! `checkpoint.json`: what the writing build read in it, every field by name (long number
+//! arrays abridged to their length, ends and sum). Every later build must read the same
+//! by name, encode it back to the file's bytes and resume it to the end — or, once the
+//! format is bumped, refuse it by number.
 //!
-//! After a layout change: bump `FORMAT`, then write the new format's fixture with
-//! `cargo test --release --test checkpoint_fixture -- --ignored` and commit it beside the
-//! old ones.
+//! After a layout change: bump `FORMAT`, then write the new format's fixtures with
+//! `cargo test --release --test checkpoint_fixture -- --ignored` and commit them beside
+//! the old ones. Format 3's were written by a later build of the same layout: the build
+//! that introduced it (5ccdcda) writes checkpoints of these runs that this one reads and
+//! encodes back to their bytes.
 
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
 use foulsim::simulation::checkpoint::{self, Checkpoint};
-use serde_json::{json, Value};
+use serde_json::Value;
 
 mod common;
+
+/// The runs kept: a fed suspension with a backwash to come (particles in contact, the
+/// feed, the noise, snapshots, an output interval part done), and a run without
+/// particles (no particle state, the steady detector's history, J0 from its first stage).
+const CASES: [&str; 2] = ["suspension", "clean"];
+
+/// The files a resume needs besides the checkpoint: the outputs cut at its lengths.
+const OUTPUTS: [&str; 3] = ["timeseries.csv", "particles.csv", "scenario.toml"];
 
 fn fixtures() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures")
 }
 
-fn fixture_dir(format: u32) -> PathBuf {
-    fixtures().join(format!("checkpoint-format-{format}"))
+fn fixture_dir(format: u32, case: &str) -> PathBuf {
+    fixtures().join(format!("checkpoint-format-{format}-{case}"))
 }
 
-/// The files a resume needs: the checkpoint and the outputs cut at its lengths.
-const FILES: [&str; 3] = ["timeseries.csv", "particles.csv", "scenario.toml"];
+/// Number arrays longer than this are kept as their length, ends and sum.
+const WHOLE_ARRAY: usize = 12;
 
-/// What a checkpoint says of the run, beyond its bytes: the readings that a misread
-/// layout would turn into other numbers.
-fn facts(c: &Checkpoint) -> Value {
-    let particles = c.particles.as_ref().expect("the fixture has particles");
-    let first = &particles.particles[0];
-    let scenario: toml::Value = toml::from_str(&c.scenario).expect("the scenario's TOML");
-    let j0 = c.run.j0.as_ref().expect("the fixture has J0");
-    json!({
-        "format": c.format,
-        "name": scenario["name"],
-        "seed": scenario["seed"],
-        "time": c.time,
-        "steps": c.steps,
-        "stage": c.run.stage,
-        "stage_step": c.run.stage_step,
-        "volume": c.run.volume,
-        "passed": c.passed,
-        "washed_away": c.washed_away,
-        "particles": particles.particles.len(),
-        "contacts": particles.contacts(),
-        "first_particle": { "id": first.id, "radius": first.radius, "position": first.position },
-        "j0": j0.j0,
-        "j0_source": j0.source,
-        "born": c.run.feed.born,
-        "noise_draws": c.fluid.noise_draws,
-        "cells": c.fluid.pressure.len(),
-        "existence_times": c.run.existence.times,
-        "timeseries_len": c.run.timeseries_len,
-        "particles_len": c.run.particles_len,
-    })
+/// The checkpoint by name, as JSON: a swap of two fields of one type, or of two enum
+/// variants, encodes to the same bytes but reads here under other names.
+fn by_name(c: &Checkpoint) -> Value {
+    abridged(serde_json::to_value(c).unwrap())
 }
 
-fn read_facts(dir: &Path) -> Value {
-    let text = std::fs::read_to_string(dir.join("facts.json")).unwrap();
-    serde_json::from_str(&text).unwrap()
+fn abridged(v: Value) -> Value {
+    match v {
+        Value::Array(a) if a.len() > WHOLE_ARRAY && a.iter().all(Value::is_number) => {
+            let x: Vec<f64> = a.iter().map(|v| v.as_f64().unwrap()).collect();
+            serde_json::json!({
+                "len": x.len(),
+                "first": x[..4],
+                "last": x[x.len() - 4..],
+                "sum": x.iter().sum::<f64>(),
+            })
+        }
+        Value::Array(a) => Value::Array(a.into_iter().map(abridged).collect()),
+        Value::Object(o) => Value::Object(o.into_iter().map(|(k, v)| (k, abridged(v))).collect()),
+        v => v,
+    }
 }
 
-/// The formats that have a fixture.
+/// The paths at which `a` and `b` differ.
+fn differences(a: &Value, b: &Value, at: &str, found: &mut Vec<String>) {
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            for k in x.keys().chain(y.keys().filter(|k| !x.contains_key(*k))) {
+                let (p, q) = (x.get(k), y.get(k));
+                match (p, q) {
+                    (Some(p), Some(q)) => differences(p, q, &format!("{at}.{k}"), found),
+                    _ => found.push(format!("{at}.{k}: {p:?} / {q:?}")),
+                }
+            }
+        }
+        (Value::Array(x), Value::Array(y)) if x.len() == y.len() => {
+            for (i, (p, q)) in x.iter().zip(y).enumerate() {
+                differences(p, q, &format!("{at}[{i}]"), found);
+            }
+        }
+        _ if a != b => found.push(format!("{at}: {a} / {b}")),
+        _ => {}
+    }
+}
+
+fn read(case: &str) -> (PathBuf, Checkpoint) {
+    let dir = fixture_dir(checkpoint::FORMAT, case);
+    let c = Checkpoint::read(&dir)
+        .unwrap_or_else(|e| panic!("{e:#}: did the layout change without a new FORMAT?"))
+        .unwrap_or_else(|| panic!("{} holds no checkpoint", dir.display()));
+    (dir, c)
+}
+
+/// The formats that have fixtures.
 fn formats() -> Vec<u32> {
     let mut found: Vec<u32> = std::fs::read_dir(fixtures())
         .unwrap()
         .filter_map(|e| {
             let name = e.unwrap().file_name().into_string().ok()?;
-            name.strip_prefix("checkpoint-format-")?.parse().ok()
+            let rest = name.strip_prefix("checkpoint-format-")?;
+            rest.split('-').next()?.parse().ok()
         })
         .collect();
     found.sort_unstable();
+    found.dedup();
     found
 }
 
 #[test]
-fn this_format_has_a_fixture() {
-    let dir = fixture_dir(checkpoint::FORMAT);
-    assert!(
-        dir.join(checkpoint::FILE).exists(),
-        "checkpoint::FORMAT is {} but {} holds no checkpoint: write it with \
-         `cargo test --release --test checkpoint_fixture -- --ignored`",
-        checkpoint::FORMAT,
-        dir.display()
-    );
+fn this_format_has_its_fixtures() {
+    for case in CASES {
+        let dir = fixture_dir(checkpoint::FORMAT, case);
+        assert!(
+            dir.join(checkpoint::FILE).exists(),
+            "checkpoint::FORMAT is {} but {} holds no checkpoint: write it with \
+             `cargo test --release --test checkpoint_fixture -- --ignored`",
+            checkpoint::FORMAT,
+            dir.display()
+        );
+    }
 }
 
-/// This build reads its format's fixture as the build that wrote it did: the same facts,
-/// and every byte accounted for (encoding what it read gives the file back).
+/// This build reads its format's fixtures as the build that wrote them did, field by
+/// field, and every byte is accounted for (encoding what it read gives the file back).
 #[test]
-fn this_formats_fixture_reads_back_exactly() {
-    let dir = fixture_dir(checkpoint::FORMAT);
-    let c = Checkpoint::read(&dir)
-        .unwrap_or_else(|e| panic!("{e:#}: did the layout change without a new FORMAT?"))
-        .expect("the fixture's checkpoint");
-    let bytes = std::fs::read(dir.join(checkpoint::FILE)).unwrap();
-    assert!(
-        c.to_bytes().unwrap() == bytes,
-        "the fixture decodes, but not to what it holds: the layout changed without a new \
-         checkpoint::FORMAT"
-    );
-    assert_eq!(facts(&c), read_facts(&dir));
-    // It is the state the fixture was made to hold, so that the checks above read all of
-    // a checkpoint's parts: particles in contact, the feed, the noise, J0, and the
-    // filtration's 1250 steps done with the backwash to come.
-    let f = facts(&c);
-    assert!(f["contacts"].as_u64().unwrap() > 0, "{f}");
-    assert!(f["born"].as_u64().unwrap() > 0, "{f}");
-    assert!(f["noise_draws"].as_u64().unwrap() > 0, "{f}");
-    assert_eq!(
-        (&f["stage"], &f["stage_step"]),
-        (&json!(0), &json!(1250)),
-        "{f}"
-    );
+fn this_formats_fixtures_read_back_exactly() {
+    for case in CASES {
+        let (dir, c) = read(case);
+        let bytes = std::fs::read(dir.join(checkpoint::FILE)).unwrap();
+        assert!(
+            c.to_bytes().unwrap() == bytes,
+            "{case}: the fixture decodes, but not to what it holds: the layout changed \
+             without a new checkpoint::FORMAT"
+        );
+        let kept: Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("checkpoint.json")).unwrap())
+                .unwrap();
+        let mut found = Vec::new();
+        differences(&by_name(&c), &kept, "", &mut found);
+        // The first difference of each field (not of each particle, cell, …), and how many.
+        let mut fields: Vec<&String> = Vec::new();
+        let field = |d: &String| d.split(':').next().unwrap().replace(char::is_numeric, "");
+        for d in &found {
+            if !fields.iter().any(|f| field(f) == field(d)) {
+                fields.push(d);
+            }
+        }
+        assert!(
+            found.is_empty(),
+            "{case}: read now / read by the writing build ({} differences):\n{}\nthe layout \
+             changed without a new checkpoint::FORMAT (or a field was renamed)",
+            found.len(),
+            fields
+                .iter()
+                .map(|d| d.as_str())
+                .collect::<Vec<_>>()
+                .join("\n")
+        );
+    }
 }
 
-/// A copy of this format's fixture to resume (without `snapshots/`, which a resume makes
-/// again), and `foulsim resume` on it.
-fn resumed_copy(tag: &str, change: impl FnOnce(&Path)) -> (common::ScratchDir, Output) {
-    let from = fixture_dir(checkpoint::FORMAT);
-    let dir = common::fresh_dir(tag);
+/// The fixtures hold the state they were made to hold, so that the checks above read
+/// every part of a checkpoint.
+#[test]
+fn the_fixtures_fill_the_checkpoint() {
+    let (_, c) = read("suspension");
+    let p = c.particles.as_ref().expect("particles");
+    assert!(p.contacts() > 0 && c.run.feed.born > 0 && c.fluid.noise_draws > 0);
+    // (An output interval closes with its stage, so flux_sum and flux_count are 0 at a
+    // stage's end.)
+    assert!(c.run.j0.is_some() && c.run.mean_velocity.is_some());
+    assert!(!c.run.field_snapshots.is_empty() && !c.run.particle_snapshots.is_empty());
+    // The filtration's 1250 steps done, the backwash to come.
+    assert_eq!((c.run.stage, c.run.stage_step), (0, 1250));
+    let (_, c) = read("clean");
+    assert!(c.particles.is_none() && c.run.feed.born == 0);
+    let j0 = c.run.j0.as_ref().expect("J0 from the first stage");
+    assert_eq!(j0.source, foulsim::simulation::J0_FROM_FIRST_STAGE);
+    let steady = &by_name(&c)["run"]["steady"]["history"];
+    assert!(steady.as_array().is_some_and(|h| !h.is_empty()), "{steady}");
+    assert!(!c.run.field_snapshots.is_empty());
+    assert_eq!((c.run.stage, c.run.stage_step), (0, 250));
+}
+
+/// A copy of this format's fixture in a scratch directory named by `tag` (without
+/// `snapshots/`, which a resume makes again), changed by `change`, and `foulsim resume`
+/// on it.
+fn resumed_copy(case: &str, tag: &str, change: impl FnOnce(&Path)) -> (common::ScratchDir, Output) {
+    let from = fixture_dir(checkpoint::FORMAT, case);
+    let dir = common::fresh_dir(&format!("checkpoint-{case}-{tag}"));
     std::fs::create_dir_all(&*dir).unwrap();
-    for name in FILES.iter().chain([&checkpoint::FILE]) {
+    for name in OUTPUTS.iter().chain([&checkpoint::FILE]) {
         std::fs::copy(from.join(name), dir.join(name)).unwrap();
     }
     change(&dir);
@@ -139,106 +205,121 @@ fn resumed_copy(tag: &str, change: impl FnOnce(&Path)) -> (common::ScratchDir, O
     (dir, out)
 }
 
-/// The fixture resumes and runs its backwash to the end, keeping the rows before the
-/// checkpoint as they were.
+/// Each fixture resumes and runs its second stage to the end, keeping the rows before
+/// the checkpoint as they were.
 #[test]
-fn this_formats_fixture_resumes_to_its_end() {
-    let from = fixture_dir(checkpoint::FORMAT);
-    let (dir, out) = resumed_copy("checkpoint-fixture", |_| {});
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let before = std::fs::read_to_string(from.join("timeseries.csv")).unwrap();
-    let after = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
-    assert!(
-        after.starts_with(&before),
-        "the rows up to the checkpoint changed"
-    );
-    let summary: Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
-    let stages = summary["stages"].as_array().unwrap();
-    assert_eq!(stages.len(), 2);
-    assert_eq!(stages[1]["name"], "backwash");
-    // 0.5 µs of filtration and 0.02 µs of backwash at dt = 0.4 ns.
-    assert_eq!(summary["steps"], 1300);
-    assert!(after.lines().count() > before.lines().count());
-    assert!(dir.join("snapshots/membrane.vti").exists());
+fn this_formats_fixtures_resume_to_their_end() {
+    // The second stage's name, and the run's steps at dt = 0.4 ns: 0.5 µs of filtration
+    // and 0.02 µs of backwash; 0.1 µs clean and 0.02 µs at twice the pressure.
+    for (case, second, steps) in [("suspension", "backwash", 1300), ("clean", "twice", 300)] {
+        let from = fixture_dir(checkpoint::FORMAT, case);
+        let (dir, out) = resumed_copy(case, "resumed", |_| {});
+        assert!(
+            out.status.success(),
+            "{case}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let before = std::fs::read_to_string(from.join("timeseries.csv")).unwrap();
+        let after = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+        assert!(
+            after.starts_with(&before),
+            "{case}: the rows up to the checkpoint changed"
+        );
+        assert!(after.lines().count() > before.lines().count(), "{case}");
+        let summary: Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap())
+                .unwrap();
+        let stages = summary["stages"].as_array().unwrap();
+        assert_eq!(stages.len(), 2, "{case}");
+        assert_eq!(stages[1]["name"], second, "{case}");
+        assert_eq!(summary["steps"], steps, "{case}");
+        assert!(dir.join("snapshots/membrane.vti").exists(), "{case}");
+    }
 }
 
 /// An output shorter than at the checkpoint (cut, or another run's) is refused by name
 /// before the resume touches anything: padding it would put zero bytes in the rows.
 #[test]
 fn a_resume_refuses_an_output_shorter_than_at_its_checkpoint() {
-    let (dir, out) = resumed_copy("checkpoint-fixture-cut", |dir| {
-        let path = dir.join("timeseries.csv");
+    let (dir, out) = resumed_copy("suspension", "cut", |dir| {
+        let path = dir.join("particles.csv");
         let text = std::fs::read(&path).unwrap();
         std::fs::write(&path, &text[..text.len() / 2]).unwrap();
     });
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("timeseries.csv is") && err.contains("shorter than the"),
+        err.contains("particles.csv is") && err.contains("shorter than the"),
         "{err}"
     );
-    let from = fixture_dir(checkpoint::FORMAT);
-    for name in ["scenario.toml", "particles.csv", checkpoint::FILE] {
+    // timeseries.csv, checked and cut first in the order of the outputs, is whole too.
+    let from = fixture_dir(checkpoint::FORMAT, "suspension");
+    for name in ["scenario.toml", "timeseries.csv", checkpoint::FILE] {
         assert!(
             std::fs::read(dir.join(name)).unwrap() == std::fs::read(from.join(name)).unwrap(),
             "{name} was changed"
         );
     }
+    assert!(!dir.join("snapshots").exists());
 }
 
 /// A fixture of an older format is refused by its number, not misread.
 #[test]
 fn older_formats_fixtures_are_refused_by_number() {
     for format in formats().into_iter().filter(|&f| f != checkpoint::FORMAT) {
-        let err = format!("{:#}", Checkpoint::read(&fixture_dir(format)).unwrap_err());
-        assert!(
-            err.contains(&format!(
-                "has format {format}, this foulsim reads {}",
-                checkpoint::FORMAT
-            )),
-            "{err}"
-        );
+        for case in CASES {
+            let dir = fixture_dir(format, case);
+            if !dir.exists() {
+                continue;
+            }
+            let err = format!("{:#}", Checkpoint::read(&dir).unwrap_err());
+            assert!(
+                err.contains(&format!(
+                    "has format {format}, this foulsim reads {}",
+                    checkpoint::FORMAT
+                )),
+                "{err}"
+            );
+        }
     }
 }
 
-/// Writes this format's fixture, once: it refuses to replace one (a fixture rewritten by
-/// the build it tests would test nothing).
+/// Writes this format's fixtures, once: it refuses to replace one (a fixture rewritten by
+/// the build it tests would test nothing). Each is made in a scratch directory and moved
+/// into place whole.
 #[test]
-#[ignore = "writes tests/fixtures/checkpoint-format-N for a new checkpoint::FORMAT"]
-fn write_this_formats_fixture() {
-    let to = fixture_dir(checkpoint::FORMAT);
-    assert!(
-        !to.exists(),
-        "{} exists: each format's fixture is written once, by the build that introduced \
-         the format; if the layout changed, bump checkpoint::FORMAT",
-        to.display()
-    );
-    let run = common::fresh_dir("checkpoint-fixture-run");
-    let scenario = fixtures().join("checkpoint-fixture.toml");
-    common::foulsim_ok(&["run", scenario.to_str().unwrap()], &run);
-    let c = Checkpoint::read_file(&run.join(checkpoint::after_stage(0)))
-        .unwrap()
-        .expect("the filtration's end checkpoint");
-    std::fs::create_dir_all(&to).unwrap();
-    std::fs::copy(
-        run.join(checkpoint::after_stage(0)),
-        to.join(checkpoint::FILE),
-    )
-    .unwrap();
-    // The outputs as they were at the checkpoint.
-    for (name, len) in [
-        ("timeseries.csv", c.run.timeseries_len),
-        ("particles.csv", c.run.particles_len),
-    ] {
-        let text = std::fs::read(run.join(name)).unwrap();
-        std::fs::write(to.join(name), &text[..len as usize]).unwrap();
+#[ignore = "writes tests/fixtures/checkpoint-format-N-* for a new checkpoint::FORMAT"]
+fn write_this_formats_fixtures() {
+    for case in CASES {
+        let to = fixture_dir(checkpoint::FORMAT, case);
+        assert!(
+            !to.exists(),
+            "{} exists: each format's fixtures are written once; if the layout changed, \
+             bump checkpoint::FORMAT",
+            to.display()
+        );
+        let run = common::fresh_dir(&format!("checkpoint-{case}-run"));
+        let scenario = fixtures().join(format!("checkpoint-{case}.toml"));
+        common::foulsim_ok(&["run", scenario.to_str().unwrap()], &run);
+        let first_stage = run.join(checkpoint::after_stage(0));
+        let c = Checkpoint::read_file(&first_stage)
+            .unwrap()
+            .expect("the first stage's end checkpoint");
+        let staging = fixtures().join(format!(".checkpoint-{case}.writing"));
+        let _ = std::fs::remove_dir_all(&staging);
+        std::fs::create_dir_all(&staging).unwrap();
+        std::fs::copy(&first_stage, staging.join(checkpoint::FILE)).unwrap();
+        // The outputs as they were at the checkpoint.
+        for (name, len) in [
+            ("timeseries.csv", c.run.timeseries_len),
+            ("particles.csv", c.run.particles_len),
+        ] {
+            let text = std::fs::read(run.join(name)).unwrap();
+            std::fs::write(staging.join(name), &text[..len as usize]).unwrap();
+        }
+        std::fs::copy(run.join("scenario.toml"), staging.join("scenario.toml")).unwrap();
+        let json = serde_json::to_string_pretty(&by_name(&c)).unwrap();
+        std::fs::write(staging.join("checkpoint.json"), json + "\n").unwrap();
+        std::fs::rename(&staging, &to).unwrap();
     }
-    std::fs::copy(run.join("scenario.toml"), to.join("scenario.toml")).unwrap();
-    let facts = serde_json::to_string_pretty(&facts(&c)).unwrap();
-    std::fs::write(to.join("facts.json"), facts + "\n").unwrap();
 }

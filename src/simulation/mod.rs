@@ -138,10 +138,14 @@ impl Writers {
     /// `cut` (timeseries, particles) where given: a resume drops what came after its
     /// checkpoint.
     fn append_to(dir: &Path, cut: Option<(u64, u64)>) -> anyhow::Result<Self> {
+        // Both checked before either is cut: a refusal leaves the directory as it was.
+        if let Some((timeseries, particles)) = cut {
+            holds_checkpoint_rows(&dir.join("timeseries.csv"), timeseries)?;
+            holds_checkpoint_rows(&dir.join("particles.csv"), particles)?;
+        }
         let open = |name: &str, len: Option<u64>| -> anyhow::Result<csv::Writer<std::fs::File>> {
             let path = dir.join(name);
             if let Some(len) = len {
-                holds_checkpoint_rows(&path, len)?;
                 OpenOptions::new()
                     .write(true)
                     .open(&path)
@@ -401,19 +405,21 @@ pub fn resume(dir: &Path, until: Option<f64>, existence_times: &[f64]) -> anyhow
         note_no_existence_after(&s, c.time);
     }
     s.check_memory()?;
-    holds_checkpoint_rows(&dir.join("timeseries.csv"), c.run.timeseries_len)?;
-    holds_checkpoint_rows(&dir.join("particles.csv"), c.run.particles_len)?;
     // scenario.toml: the run as it now is (lengthened, more profile times), its stamps
-    // with this resume's added.
-    let toml_path = dir.join("scenario.toml");
+    // with this resume's added; written once the outputs have been checked and cut.
     let made = provenance::stamps_of_run(dir);
     let (made, note) = provenance::on_resume(made, c.time, provenance::BUILD);
     if let Some(note) = note {
         eprintln!("note: {note}");
     }
-    std::fs::write(&toml_path, provenance::stamped(&made, &s.to_toml()))?;
+    let toml = provenance::stamped(&made, &s.to_toml());
     let (model, state) = restored(Setup::new(s), c, &added, false);
+    let writers = Writers::append_to(dir, Some((state.timeseries_len, state.particles_len)))?;
     ensure_snapshot_dir(&model, dir)?;
+    std::fs::write(dir.join("scenario.toml"), toml)?;
+    // The run goes back to its checkpoint: a summary.json of a later point (a finished
+    // run's, or a `report`'s) no longer describes it.
+    let _ = std::fs::remove_file(dir.join("summary.json"));
     describe(&model);
     eprintln!(
         "resuming {} at t = {:.4} µs (step {})",
@@ -421,16 +427,11 @@ pub fn resume(dir: &Path, until: Option<f64>, existence_times: &[f64]) -> anyhow
         model.time * 1e6,
         model.steps
     );
-    // The run goes back to its checkpoint: a summary.json of a later point (a finished
-    // run's, or a `report`'s) no longer describes it.
-    let _ = std::fs::remove_file(dir.join("summary.json"));
-    let writers = Writers::append_to(dir, Some((state.timeseries_len, state.particles_len)))?;
     drive(model, state, writers, dir)
 }
 
-/// A run's `snapshots/` with its membrane, made again where it was removed (to save
-/// space, or a run copied without it): the snapshots still to come go there, and
-/// `run.pvd` names the membrane.
+/// A run's `snapshots/` with its membrane, made again where it is missing (a run copied
+/// without it): the snapshots still to come go there, and `run.pvd` names the membrane.
 fn ensure_snapshot_dir(model: &Model, dir: &Path) -> anyhow::Result<()> {
     let snapshots = dir.join("snapshots");
     std::fs::create_dir_all(&snapshots)
