@@ -103,6 +103,7 @@ def read(run, times):
     pores = [((j + 0.5) * ly / ny, (k + 0.5) * lz / nz) for j in range(ny) for k in range(nz)]
     shadow = len(pores) * math.pi * big_r * big_r
     window = sc["output"]["existence_window"]
+    dt = sc["numerics"]["dt"]
     frames = {}
     with open(f"{run}/particles.csv") as f:
         rows = csv.reader(f)
@@ -110,8 +111,16 @@ def read(run, times):
         for row in rows:
             t = float(row[0])
             for tk in times:
-                if tk - window < t <= tk + 1e-12:
+                # The steps of (tk - window, tk], as diagnostics::existence::window_opens.
+                if tk - window + 0.5 * dt < t <= tk + 0.5 * dt:
                     frames.setdefault(tk, {}).setdefault(t, []).append(tuple(map(float, row[2:5])))
+    # existence.csv (every step of each window, exact sections), where the run wrote the time.
+    written = {}
+    with open(f"{run}/existence.csv") as f:
+        rows = list(csv.reader(f))
+    for c, name in enumerate(rows[0][1:], start=1):
+        tk = float(name.removeprefix("t="))
+        written[tk] = {round(float(r[0]) / h - 0.5): float(r[c]) for r in rows[1:]}
     bins = [(i + 0.5) * h for i in range(round(lx / h))]
     near = [x for x in bins if x0 - d < x < x0 or x1 < x < x1 + d]
     print(f"{run}: faces at {x0 * 1e9:.1f} and {x1 * 1e9:.1f} nm, h = xi = {h * 1e9:.2f} nm")
@@ -143,7 +152,14 @@ def read(run, times):
             face = "feed" if xb < x0 else "permeate"
             out = (x0 - xb) if xb < x0 else (xb - x1)
             ratio = f"  ratio {smooth / exact:.2f}" if exact > 0 else ""
-            print(f"    {face:8s} face + {out * 1e9:5.1f} nm: exact {exact:.3f}  smoothed {smooth:.3f}{ratio}")
+            every = next((v for k, v in written.items() if abs(k - tk) < 0.5 * dt), None)
+            csv_value = every.get(round(xb / h - 0.5)) if every else None
+            scaled = ""
+            if csv_value is not None:
+                # existence.csv's every-step value times the frames' smoothed/exact ratio.
+                est = csv_value * smooth / exact if exact > 0 else float("nan")
+                scaled = f"  | existence.csv {csv_value:.3f}, times the ratio {est:.3f}"
+            print(f"    {face:8s} face + {out * 1e9:5.1f} nm: exact {exact:.3f}  smoothed {smooth:.3f}{ratio}{scaled}")
 
 
 if __name__ == "__main__":
