@@ -234,7 +234,55 @@ fn this_formats_fixtures_resume_to_their_end() {
         assert_eq!(stages[1]["name"], second, "{case}");
         assert_eq!(summary["steps"], steps, "{case}");
         assert!(dir.join("snapshots/membrane.vti").exists(), "{case}");
+        collections_name_only_files_there(&dir);
     }
+}
+
+/// Every file the run's ParaView collections name is there (ParaView refuses a
+/// collection that names a missing one), and `run.pvd` names at least one.
+fn collections_name_only_files_there(dir: &Path) {
+    for pvd in ["run.pvd", "fields.pvd", "particles.pvd"] {
+        let Ok(text) = std::fs::read_to_string(dir.join(pvd)) else {
+            assert_ne!(pvd, "run.pvd", "{} has no run.pvd", dir.display());
+            continue;
+        };
+        let files: Vec<&str> = text
+            .split("file=\"")
+            .skip(1)
+            .map(|rest| rest.split('"').next().unwrap())
+            .collect();
+        assert!(pvd != "run.pvd" || !files.is_empty(), "{text}");
+        for f in files {
+            assert!(dir.join(f).exists(), "{pvd} names {f}, which is not there");
+        }
+    }
+}
+
+/// A run copied without its snapshots (the fixture lists two it does not hold) resumes,
+/// and a branch of it runs, each with collections that name only the files they hold.
+#[test]
+fn a_run_without_its_snapshots_resumes_and_branches() {
+    let (dir, out) = resumed_copy("suspension", "no-snapshots", |_| {});
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    collections_name_only_files_there(&dir);
+    let branch = common::fresh_dir("checkpoint-suspension-branch");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_foulsim"))
+        .arg("branch")
+        .arg(&*dir)
+        .arg(&*branch)
+        .args(["--until", "0.54e-6"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    collections_name_only_files_there(&branch);
 }
 
 /// An output shorter than at the checkpoint (cut, or another run's) is refused by name

@@ -205,6 +205,7 @@ pub fn branch(
     let mut writers = Writers::append_to(&staging, None)?;
     write_checkpoint(&model, &mut state, &mut writers, Instant::now(), &staging)?;
     drop(writers);
+    super::ensure_snapshot_dir(&model, &staging)?;
     write_collections(&state, &staging)?;
     let (h, dt) = (model.fluid.grid.h, model.setup.scenario.numerics.dt);
     state
@@ -415,19 +416,17 @@ fn copy_outputs(dir: &Path, to: &Path, st: &super::RunState) -> anyhow::Result<(
         dst.flush()?;
         dst.sync_all()?;
     }
+    // A snapshot the parent no longer has (removed to save space) is not copied, and the
+    // branch's collections leave it out, as the parent's do.
     let snapshots = st.field_snapshots.iter().chain(&st.particle_snapshots);
     let membrane = "snapshots/membrane.vti".to_string();
     for name in snapshots.map(|(_, n)| n).chain([&membrane]) {
         let from = dir.join(name);
-        if name == &membrane && !from.exists() {
+        if !from.exists() {
             continue;
         }
-        std::fs::copy(&from, to.join(name)).with_context(|| {
-            format!(
-                "copying {} (a snapshot the checkpoint lists)",
-                from.display()
-            )
-        })?;
+        std::fs::copy(&from, to.join(name))
+            .with_context(|| format!("copying {}", from.display()))?;
     }
     Ok(())
 }

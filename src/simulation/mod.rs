@@ -431,8 +431,9 @@ pub fn resume(dir: &Path, until: Option<f64>, existence_times: &[f64]) -> anyhow
 }
 
 /// A run's `snapshots/` with its membrane, made again where it is missing (a run copied
-/// without it): the snapshots still to come go there, and `run.pvd` names the membrane.
-fn ensure_snapshot_dir(model: &Model, dir: &Path) -> anyhow::Result<()> {
+/// without it, a branch of one): the snapshots still to come go there, and `run.pvd`
+/// names the membrane.
+pub(super) fn ensure_snapshot_dir(model: &Model, dir: &Path) -> anyhow::Result<()> {
     let snapshots = dir.join("snapshots");
     std::fs::create_dir_all(&snapshots)
         .with_context(|| format!("creating {}", snapshots.display()))?;
@@ -883,19 +884,35 @@ fn write_snapshot(
 
 /// The ParaView collections of the snapshots so far: `fields.pvd`, `particles.pvd` (a run
 /// with particles), and all of it as one time series of parts in `run.pvd`.
+/// Only the snapshots still in `out` are listed: ParaView refuses a collection naming a
+/// missing file, and a run copied or resumed without its earlier snapshots (removed to
+/// save space) keeps the rest openable.
 fn write_collections(st: &RunState, out: &Path) -> anyhow::Result<()> {
-    vtk::write_collection(&out.join("fields.pvd"), &st.field_snapshots)?;
+    let present = |list: &[(f64, String)]| -> Vec<(f64, String)> {
+        list.iter()
+            .filter(|(_, f)| out.join(f).exists())
+            .cloned()
+            .collect()
+    };
+    let (fields, particles) = (
+        present(&st.field_snapshots),
+        present(&st.particle_snapshots),
+    );
+    vtk::write_collection(&out.join("fields.pvd"), &fields)?;
     if !st.particle_snapshots.is_empty() {
-        vtk::write_collection(&out.join("particles.pvd"), &st.particle_snapshots)?;
+        vtk::write_collection(&out.join("particles.pvd"), &particles)?;
     }
-    // Fields, particles, the membrane.
+    // Fields, particles, the membrane, at each snapshot's time.
+    let membrane = "snapshots/membrane.vti";
     let mut parts = Vec::new();
-    for (k, (t, f)) in st.field_snapshots.iter().enumerate() {
+    for (t, f) in &fields {
         parts.push((*t, 0, f.clone()));
-        if let Some((_, p)) = st.particle_snapshots.get(k) {
+        if let Some((_, p)) = particles.iter().find(|(tp, _)| tp == t) {
             parts.push((*t, 1, p.clone()));
         }
-        parts.push((*t, 2, "snapshots/membrane.vti".to_string()));
+        if out.join(membrane).exists() {
+            parts.push((*t, 2, membrane.to_string()));
+        }
     }
     vtk::write_parts(&out.join("run.pvd"), &parts)?;
     Ok(())
