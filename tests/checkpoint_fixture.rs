@@ -259,7 +259,8 @@ fn collections_name_only_files_there(dir: &Path) {
 }
 
 /// A run copied without its snapshots (the fixture lists two it does not hold) resumes,
-/// and a branch of it runs, each with collections that name only the files they hold.
+/// and a branch of it runs, each with collections that name only the files they hold;
+/// so does a finished run resumed after its last field snapshot was removed.
 #[test]
 fn a_run_without_its_snapshots_resumes_and_branches() {
     let (dir, out) = resumed_copy("suspension", "no-snapshots", |_| {});
@@ -269,6 +270,26 @@ fn a_run_without_its_snapshots_resumes_and_branches() {
         String::from_utf8_lossy(&out.stderr)
     );
     collections_name_only_files_there(&dir);
+    // The run is finished now, with one snapshot at its end: with its field file removed,
+    // a resume (which steps no further) rewrites the collections, keeping the particles'.
+    let ended = "snapshots/fields_000002.vti";
+    std::fs::remove_file(dir.join(ended)).unwrap();
+    let again = std::process::Command::new(env!("CARGO_BIN_EXE_foulsim"))
+        .arg("resume")
+        .arg(&*dir)
+        .output()
+        .unwrap();
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
+    collections_name_only_files_there(&dir);
+    let run = std::fs::read_to_string(dir.join("run.pvd")).unwrap();
+    assert!(
+        run.contains("snapshots/particles_000002.vtp") && !run.contains(ended),
+        "{run}"
+    );
     let branch = common::fresh_dir("checkpoint-suspension-branch");
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_foulsim"))
         .arg("branch")

@@ -139,9 +139,8 @@ impl Writers {
     /// checkpoint.
     fn append_to(dir: &Path, cut: Option<(u64, u64)>) -> anyhow::Result<Self> {
         // Both checked before either is cut: a refusal leaves the directory as it was.
-        if let Some((timeseries, particles)) = cut {
-            holds_checkpoint_rows(&dir.join("timeseries.csv"), timeseries)?;
-            holds_checkpoint_rows(&dir.join("particles.csv"), particles)?;
+        if let Some(cut) = cut {
+            Self::check_cut(dir, cut)?;
         }
         let open = |name: &str, len: Option<u64>| -> anyhow::Result<csv::Writer<std::fs::File>> {
             let path = dir.join(name);
@@ -162,6 +161,12 @@ impl Writers {
             timeseries: open("timeseries.csv", cut.map(|c| c.0))?,
             particles: open("particles.csv", cut.map(|c| c.1))?,
         })
+    }
+
+    /// Refuses outputs in `dir` shorter than their lengths `cut` (timeseries, particles).
+    fn check_cut(dir: &Path, (timeseries, particles): (u64, u64)) -> anyhow::Result<()> {
+        holds_checkpoint_rows(&dir.join("timeseries.csv"), timeseries)?;
+        holds_checkpoint_rows(&dir.join("particles.csv"), particles)
     }
 
     fn lengths(&mut self) -> anyhow::Result<(u64, u64)> {
@@ -414,12 +419,18 @@ pub fn resume(dir: &Path, until: Option<f64>, existence_times: &[f64]) -> anyhow
     }
     let toml = provenance::stamped(&made, &s.to_toml());
     let (model, state) = restored(Setup::new(s), c, &added, false);
-    let writers = Writers::append_to(dir, Some((state.timeseries_len, state.particles_len)))?;
+    let cut = (state.timeseries_len, state.particles_len);
+    Writers::check_cut(dir, cut)?;
     ensure_snapshot_dir(&model, dir)?;
+    let writers = Writers::append_to(dir, Some(cut))?;
+    // An I/O error from here on leaves the outputs cut at the checkpoint, which a second
+    // resume repeats.
     std::fs::write(dir.join("scenario.toml"), toml)?;
     // The run goes back to its checkpoint: a summary.json of a later point (a finished
     // run's, or a `report`'s) no longer describes it.
     let _ = std::fs::remove_file(dir.join("summary.json"));
+    // The collections as the directory now is, before any new snapshot.
+    write_collections(&state, dir)?;
     describe(&model);
     eprintln!(
         "resuming {} at t = {:.4} µs (step {})",
@@ -884,9 +895,9 @@ fn write_snapshot(
 
 /// The ParaView collections of the snapshots so far: `fields.pvd`, `particles.pvd` (a run
 /// with particles), and all of it as one time series of parts in `run.pvd`.
-/// Only the snapshots still in `out` are listed: ParaView refuses a collection naming a
-/// missing file, and a run copied or resumed without its earlier snapshots (removed to
-/// save space) keeps the rest openable.
+/// Only the snapshots still in `out` are listed, so that a collection never names a file
+/// that is not there: a run copied or resumed without its earlier snapshots (removed to
+/// save space) lists the rest.
 fn write_collections(st: &RunState, out: &Path) -> anyhow::Result<()> {
     let present = |list: &[(f64, String)]| -> Vec<(f64, String)> {
         list.iter()
@@ -902,16 +913,21 @@ fn write_collections(st: &RunState, out: &Path) -> anyhow::Result<()> {
     if !st.particle_snapshots.is_empty() {
         vtk::write_collection(&out.join("particles.pvd"), &particles)?;
     }
-    // Fields, particles, the membrane, at each snapshot's time.
+    // Fields, particles and the membrane at each time either kind was written at (one
+    // write_snapshot pushes both with the same time).
     let membrane = "snapshots/membrane.vti";
+    let mut times: Vec<f64> = fields.iter().chain(&particles).map(|(t, _)| *t).collect();
+    times.sort_by(f64::total_cmp);
+    times.dedup();
     let mut parts = Vec::new();
-    for (t, f) in &fields {
-        parts.push((*t, 0, f.clone()));
-        if let Some((_, p)) = particles.iter().find(|(tp, _)| tp == t) {
-            parts.push((*t, 1, p.clone()));
+    for t in times {
+        for (part, list) in [(0, &fields), (1, &particles)] {
+            if let Some((_, f)) = list.iter().find(|(tf, _)| *tf == t) {
+                parts.push((t, part, f.clone()));
+            }
         }
         if out.join(membrane).exists() {
-            parts.push((*t, 2, membrane.to_string()));
+            parts.push((t, 2, membrane.to_string()));
         }
     }
     vtk::write_parts(&out.join("run.pvd"), &parts)?;
