@@ -209,7 +209,8 @@ enum Command {
     /// (double layer, van der Waals, total), from the minimum separation to 5 Debye
     /// lengths: writes dlvo.csv and dlvo.png, prints the Debye length and the barriers.
     Dlvo {
-        /// A built-in name or a TOML file (default: demo, the paper's Table 1 values).
+        /// A built-in name or a TOML file (default: demo, the paper's Table 1 values with
+        /// van der Waals down to 0.165 nm).
         #[arg(default_value = "demo")]
         scenario: String,
         #[arg(long = "set", value_name = "KEY=VALUE")]

@@ -5,7 +5,7 @@
 pub const BUILTINS: &[(&str, &str, &str)] = &[
     (
         "demo",
-        "default: the paper's dm = 3d filtration made small (d/4, one pore, 4 µs; ~2 min)",
+        "default: the paper's dm = 3d filtration made small (d/4, one pore, 8 µs, the near-contact laws; ~2 min)",
         include_str!("../../scenarios/demo.toml"),
     ),
     (
