@@ -238,8 +238,8 @@ fn this_formats_fixtures_resume_to_their_end() {
     }
 }
 
-/// Every file the run's ParaView collections name is there (ParaView refuses a
-/// collection that names a missing one), and `run.pvd` names at least one.
+/// Every file the run's ParaView collections name is there, and `run.pvd` names at
+/// least one.
 fn collections_name_only_files_there(dir: &Path) {
     for pvd in ["run.pvd", "fields.pvd", "particles.pvd"] {
         let Ok(text) = std::fs::read_to_string(dir.join(pvd)) else {
@@ -274,16 +274,7 @@ fn a_run_without_its_snapshots_resumes_and_branches() {
     // a resume (which steps no further) rewrites the collections, keeping the particles'.
     let ended = "snapshots/fields_000002.vti";
     std::fs::remove_file(dir.join(ended)).unwrap();
-    let again = std::process::Command::new(env!("CARGO_BIN_EXE_foulsim"))
-        .arg("resume")
-        .arg(&*dir)
-        .output()
-        .unwrap();
-    assert!(
-        again.status.success(),
-        "{}",
-        String::from_utf8_lossy(&again.stderr)
-    );
+    foulsim_succeeds(&["resume".as_ref(), dir.as_os_str()]);
     collections_name_only_files_there(&dir);
     let run = std::fs::read_to_string(dir.join("run.pvd")).unwrap();
     assert!(
@@ -291,11 +282,20 @@ fn a_run_without_its_snapshots_resumes_and_branches() {
         "{run}"
     );
     let branch = common::fresh_dir("checkpoint-suspension-branch");
+    foulsim_succeeds(&[
+        "branch".as_ref(),
+        dir.as_os_str(),
+        branch.as_os_str(),
+        "--until".as_ref(),
+        "0.54e-6".as_ref(),
+    ]);
+    collections_name_only_files_there(&branch);
+}
+
+/// `foulsim args…`, which must succeed.
+fn foulsim_succeeds(args: &[&std::ffi::OsStr]) {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_foulsim"))
-        .arg("branch")
-        .arg(&*dir)
-        .arg(&*branch)
-        .args(["--until", "0.54e-6"])
+        .args(args)
         .output()
         .unwrap();
     assert!(
@@ -303,7 +303,6 @@ fn a_run_without_its_snapshots_resumes_and_branches() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    collections_name_only_files_there(&branch);
 }
 
 /// An output shorter than at the checkpoint (cut, or another run's) is refused by name
