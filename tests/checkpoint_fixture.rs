@@ -274,7 +274,7 @@ fn a_run_without_its_snapshots_resumes_and_branches() {
     // a resume (which steps no further) rewrites the collections, keeping the particles'.
     let ended = "snapshots/fields_000002.vti";
     std::fs::remove_file(dir.join(ended)).unwrap();
-    foulsim_succeeds(&["resume".as_ref(), dir.as_os_str()]);
+    common::foulsim_succeeds(&["resume".as_ref(), dir.as_os_str()]);
     collections_name_only_files_there(&dir);
     let run = std::fs::read_to_string(dir.join("run.pvd")).unwrap();
     assert!(
@@ -282,7 +282,7 @@ fn a_run_without_its_snapshots_resumes_and_branches() {
         "{run}"
     );
     let branch = common::fresh_dir("checkpoint-suspension-branch");
-    foulsim_succeeds(&[
+    common::foulsim_succeeds(&[
         "branch".as_ref(),
         dir.as_os_str(),
         branch.as_os_str(),
@@ -290,19 +290,6 @@ fn a_run_without_its_snapshots_resumes_and_branches() {
         "0.54e-6".as_ref(),
     ]);
     collections_name_only_files_there(&branch);
-}
-
-/// `foulsim args…`, which must succeed.
-fn foulsim_succeeds(args: &[&std::ffi::OsStr]) {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_foulsim"))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
 }
 
 /// An output shorter than at the checkpoint (cut, or another run's) is refused by name

@@ -241,16 +241,7 @@ fn report_redraws_plots_and_summary_from_the_files() {
     let before = std::fs::read_to_string(dir.join("summary.json")).unwrap();
     std::fs::remove_dir_all(dir.join("plots")).unwrap();
     std::fs::remove_file(dir.join("summary.json")).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_foulsim"))
-        .arg("report")
-        .arg(&dir)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::foulsim_succeeds(&["report".as_ref(), dir.as_os_str()]);
     for p in plots {
         assert!(dir.join("plots").join(p).exists(), "{p} not redrawn");
     }

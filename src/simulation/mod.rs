@@ -137,11 +137,8 @@ impl Writers {
     /// The run's CSV outputs in `dir`, opened to append, each cut first to its length in
     /// `cut` (timeseries, particles) where given: a resume drops what came after its
     /// checkpoint.
+    /// The lengths must have passed [`Writers::check_cut`].
     fn append_to(dir: &Path, cut: Option<(u64, u64)>) -> anyhow::Result<Self> {
-        // Both checked before either is cut: a refusal leaves the directory as it was.
-        if let Some(cut) = cut {
-            Self::check_cut(dir, cut)?;
-        }
         let open = |name: &str, len: Option<u64>| -> anyhow::Result<csv::Writer<std::fs::File>> {
             let path = dir.join(name);
             if let Some(len) = len {
@@ -420,6 +417,7 @@ pub fn resume(dir: &Path, until: Option<f64>, existence_times: &[f64]) -> anyhow
     let toml = provenance::stamped(&made, &s.to_toml());
     let (model, state) = restored(Setup::new(s), c, &added, false);
     let cut = (state.timeseries_len, state.particles_len);
+    // Both checked before either is cut: a refusal leaves the directory as it was.
     Writers::check_cut(dir, cut)?;
     ensure_snapshot_dir(&model, dir)?;
     let writers = Writers::append_to(dir, Some(cut))?;
@@ -916,6 +914,7 @@ fn write_collections(st: &RunState, out: &Path) -> anyhow::Result<()> {
     // Fields, particles and the membrane at each time either kind was written at (one
     // write_snapshot pushes both with the same time).
     let membrane = "snapshots/membrane.vti";
+    let has_membrane = out.join(membrane).exists();
     let mut times: Vec<f64> = fields.iter().chain(&particles).map(|(t, _)| *t).collect();
     times.sort_by(f64::total_cmp);
     times.dedup();
@@ -926,7 +925,7 @@ fn write_collections(st: &RunState, out: &Path) -> anyhow::Result<()> {
                 parts.push((t, part, f.clone()));
             }
         }
-        if out.join(membrane).exists() {
+        if has_membrane {
             parts.push((t, 2, membrane.to_string()));
         }
     }

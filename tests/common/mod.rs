@@ -69,6 +69,20 @@ pub fn foulsim_ok(args: &[&str], dir: &Path) -> Output {
     out
 }
 
+/// `foulsim args…` (no `--out`: `resume`, `branch`, `report`), which must succeed.
+pub fn foulsim_succeeds(args: &[&OsStr]) -> Output {
+    let out = Command::new(env!("CARGO_BIN_EXE_foulsim"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 /// `foulsim args… --out dir`, which must fail: its stderr.
 pub fn foulsim_fails(args: &[&str], dir: &Path) -> String {
     let out = foulsim(args, dir);
