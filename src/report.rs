@@ -383,7 +383,7 @@ pub fn finish(dir: &Path, mut summary: Summary) -> anyhow::Result<Summary> {
         .and_then(|r| frame_at(r.t))
         .map(|ps| effective_area(ps, &membrane));
     let ex = dir.join("existence.csv");
-    let existence = if ex.exists() {
+    let existence = if crate::output::is_present(&ex)? {
         Some(ExistenceTable::read(&ex)?)
     } else {
         None

@@ -282,7 +282,7 @@ fn a_run_without_its_snapshots_resumes_and_branches() {
         "{run}"
     );
     let branch = common::fresh_dir("checkpoint-suspension-branch");
-    common::foulsim_succeeds(&[
+    let made = common::foulsim_succeeds(&[
         "branch".as_ref(),
         dir.as_os_str(),
         branch.as_os_str(),
@@ -290,6 +290,12 @@ fn a_run_without_its_snapshots_resumes_and_branches() {
         "0.54e-6".as_ref(),
     ]);
     collections_name_only_files_there(&branch);
+    // The snapshots left behind are named, not skipped without a word.
+    let said = String::from_utf8_lossy(&made.stderr);
+    assert!(
+        said.contains("are not copied") && said.contains(ended),
+        "{said}"
+    );
 }
 
 /// An output shorter than at the checkpoint (cut, or another run's) is refused by name

@@ -43,7 +43,7 @@ pub fn read_frames(
     radius: f64,
     density: f64,
 ) -> anyhow::Result<Vec<(f64, Vec<Particle>)>> {
-    if !path.exists() {
+    if !super::is_present(path)? {
         return Ok(Vec::new());
     }
     let mut rd = csv::Reader::from_path(path)?;

@@ -420,13 +420,26 @@ fn copy_outputs(dir: &Path, to: &Path, st: &super::RunState) -> anyhow::Result<(
     // branch's collections leave it out, as the parent's do.
     let snapshots = st.field_snapshots.iter().chain(&st.particle_snapshots);
     let membrane = "snapshots/membrane.vti".to_string();
+    let mut missing = Vec::new();
     for name in snapshots.map(|(_, n)| n).chain([&membrane]) {
         let from = dir.join(name);
-        if !from.exists() {
+        if !crate::output::is_present(&from)? {
+            // The membrane's file is written again as the branch starts.
+            if *name != membrane {
+                missing.push(name.as_str());
+            }
             continue;
         }
         std::fs::copy(&from, to.join(name))
             .with_context(|| format!("copying {}", from.display()))?;
+    }
+    if !missing.is_empty() {
+        eprintln!(
+            "note: {} of the parent's snapshots are not in {} and are not copied: {}",
+            missing.len(),
+            dir.display(),
+            missing.join(", ")
+        );
     }
     Ok(())
 }

@@ -447,7 +447,7 @@ pub(super) fn ensure_snapshot_dir(model: &Model, dir: &Path) -> anyhow::Result<(
     std::fs::create_dir_all(&snapshots)
         .with_context(|| format!("creating {}", snapshots.display()))?;
     let membrane = snapshots.join("membrane.vti");
-    if !membrane.exists() {
+    if !crate::output::is_present(&membrane)? {
         fields::write_membrane(model, &membrane)
             .with_context(|| format!("writing {}", membrane.display()))?;
     }
@@ -897,15 +897,18 @@ fn write_snapshot(
 /// that is not there: a run copied or resumed without its earlier snapshots (removed to
 /// save space) lists the rest.
 fn write_collections(st: &RunState, out: &Path) -> anyhow::Result<()> {
-    let present = |list: &[(f64, String)]| -> Vec<(f64, String)> {
-        list.iter()
-            .filter(|(_, f)| out.join(f).exists())
-            .cloned()
-            .collect()
+    let present = |list: &[(f64, String)]| -> anyhow::Result<Vec<(f64, String)>> {
+        let mut kept = Vec::new();
+        for (t, f) in list {
+            if crate::output::is_present(&out.join(f))? {
+                kept.push((*t, f.clone()));
+            }
+        }
+        Ok(kept)
     };
     let (fields, particles) = (
-        present(&st.field_snapshots),
-        present(&st.particle_snapshots),
+        present(&st.field_snapshots)?,
+        present(&st.particle_snapshots)?,
     );
     vtk::write_collection(&out.join("fields.pvd"), &fields)?;
     if !st.particle_snapshots.is_empty() {
@@ -914,7 +917,7 @@ fn write_collections(st: &RunState, out: &Path) -> anyhow::Result<()> {
     // Fields, particles and the membrane at each time either kind was written at (one
     // write_snapshot pushes both with the same time).
     let membrane = "snapshots/membrane.vti";
-    let has_membrane = out.join(membrane).exists();
+    let has_membrane = crate::output::is_present(&out.join(membrane))?;
     let mut times: Vec<f64> = fields.iter().chain(&particles).map(|(t, _)| *t).collect();
     times.sort_by(f64::total_cmp);
     times.dedup();
