@@ -4,9 +4,11 @@
 use foulsim::config::{ParticleIntegrator, Scenario};
 use foulsim::coupling::{Coupling, ParticleProfiles};
 use foulsim::fluid::{FluidParams, FluidSolver, PressureScheme, RigidForcing};
-use foulsim::grid::Grid;
+use foulsim::grid::{Grid, Location};
 use foulsim::particles::{Interactions, Particle, ParticleSystem, Terms};
 use foulsim::vec3::{sub, V3};
+
+mod common;
 
 /// A box 16d long in x (walls far from the particle), 4d × 4d periodic, at d/6.
 fn setup(velocity: V3, omega: V3) -> (FluidSolver, Coupling, RigidForcing) {
@@ -107,6 +109,77 @@ fn conserves_momentum(project_substeps: bool) {
     }
 }
 
+/// In a box periodic in x as well (no ends, no membrane) the drive is the only source of
+/// x momentum, and it puts in ρ b L³ per unit time whatever the sphere does: the fluid
+/// takes b on 1 − φ of each face, the sphere its share of the rest. Per step, to
+/// round-off: Δ(ρ∫u) + M ΔV_x − ρ Σ w ΔV_x = ρ b Δt L³. (With the drive on the sphere's
+/// own volume V_p instead of its share, the input fell short by ρ b Δt (V_grid − V_p),
+/// 0.22 % of it here.)
+#[test]
+fn the_drive_puts_in_its_whole_momentum() {
+    let s = Scenario::default();
+    let d = s.particles.diameter;
+    let h = d / 6.0;
+    let g = Grid::periodic(24, 24, 24, h);
+    let dt = 0.4e-9;
+    let params = FluidParams {
+        density: 1000.0,
+        kinematic_viscosity: 1e-6,
+        dt,
+        substeps: 2,
+        project_substeps: true,
+        solid_iterations: 0,
+        pressure_scheme: PressureScheme::Incremental,
+        thermal_energy: 0.0,
+        seed: 1,
+        advection: true,
+    };
+    let mut fluid = FluidSolver::new(g.clone(), params);
+    let membrane = RigidForcing::none(&g);
+    let mut it = Interactions::from_scenario(&s);
+    it.terms = Terms::CONTACT_ONLY;
+    let mut p = Particle::new(
+        0,
+        0.5 * d,
+        s.particles.density,
+        [2.03 * d, 2.01 * d, 1.97 * d],
+        [0.1, 0.02, 0.0],
+    );
+    p.angular_velocity = [1e6, 0.0, -2e6];
+    let side = 4.0 * d;
+    let system = ParticleSystem::new(
+        vec![p],
+        it,
+        None,
+        [side; 3],
+        ParticleIntegrator::Verlet,
+        s.numerics.particle_safety(),
+    );
+    let mut coupling = Coupling::new(&g, system, &membrane, h);
+    // The paper's drive, 320 kPa over 1.6 µm, per unit density.
+    let b = 2e11 / 1000.0;
+    let rho_h3 = 1000.0 * h.powi(3);
+    let faces = g.distinct_planes(Location::FaceX) * g.plane_len();
+    let momentum = |f: &FluidSolver| f.velocity.u[..faces].iter().sum::<f64>() * rho_h3;
+    let input = 1000.0 * b * dt * side.powi(3);
+    for _ in 0..3 {
+        let p0 = momentum(&fluid);
+        let (v0, w0) = {
+            let p = &coupling.system.particles[0];
+            (p.velocity, p.angular_velocity)
+        };
+        coupling.step(&mut fluid, &membrane, b);
+        let p = &coupling.system.particles[0];
+        let (dv, dw) = (sub(p.velocity, v0), sub(p.angular_velocity, w0));
+        let inner = coupling.profiles.rigid_momentum(0, dv, dw);
+        let gained = momentum(&fluid) - p0 + p.mass * dv[0] - rho_h3 * inner[0];
+        assert!(
+            (gained / input - 1.0).abs() < 1e-9,
+            "gained {gained:e} of the drive's {input:e}"
+        );
+    }
+}
+
 /// ∫ φ dV of the tanh profile of a sphere is (4π/3) a³ (1 + π² ξ² / (4 a²)) (Sommerfeld's
 /// expansion of the Fermi-like step; the grid's sampling error is far below 1 %).
 #[test]
@@ -142,6 +215,75 @@ fn released_sphere_enters_the_pore() {
     assert!(t.is_finite() && t < 0.5e-6, "entry time {t}");
     assert_eq!(contacts, 0);
     assert!(ratio < 1.0, "off-axis ratio {ratio}");
+}
+
+/// A free sphere in the open feed moves with the fluid. There the pressure is level (its
+/// drop is across the membrane), so the drive's push on the sphere and the force of ∇p'
+/// on it cancel, as they do on the fluid it displaces, when both act on the same volume:
+/// the profile's. With the drive on the sphere's own volume V_p instead, it lagged the
+/// flow by (V_grid − V_p) D / (6πμa), 5.5 % of it at d/4 (V_grid/V_p = 1 + π²ξ²/(4a²) =
+/// 1.62), 2.3 % at d/6. No noise; one sphere 3.5d before the feed face, off the pore's
+/// axis, where the approach flow's unevenness (e^{−2π x/L_y}) is below 1 %; its mean
+/// drift over 0.5–1 µs against the mean flux: within 1 % (measured −0.3 % at d/4).
+#[test]
+fn free_sphere_in_the_feed_moves_with_the_flow() {
+    let dir = common::fresh_dir("feed-drift");
+    std::fs::create_dir_all(&*dir).unwrap();
+    let scenario = dir.join("drift.toml");
+    std::fs::write(
+        &scenario,
+        r#"name = "feed-drift"
+[domain]
+length = [1.6e-6, 0.4e-6, 0.4e-6]
+[numerics]
+cells_per_diameter = 4
+[fluid]
+thermal_fluctuations = false
+[particles]
+initial = [{ position = [2.5e-7, 1.0e-7, 1.0e-7], velocity = [0.0, 0.0, 0.0] }]
+[membrane]
+pore_diameter = 300e-9
+pores = [1, 1]
+[[stage]]
+name = "filtration"
+duration = 1.0e-6
+pressure_factor = 0.1
+feed = false
+[output]
+every = 0.05e-6
+"#,
+    )
+    .unwrap();
+    let out = dir.join("out");
+    common::foulsim_ok(&["run", scenario.to_str().unwrap()], &out);
+    let column = |file: &str, name: &str| -> Vec<(f64, f64)> {
+        let mut rd = csv::Reader::from_path(out.join(file)).unwrap();
+        let at = rd
+            .headers()
+            .unwrap()
+            .iter()
+            .position(|h| h == name)
+            .unwrap();
+        rd.records()
+            .map(|r| {
+                let r = r.unwrap();
+                (r[0].parse().unwrap(), r[at].parse().unwrap())
+            })
+            .filter(|&(t, _): &(f64, f64)| t > 0.5e-6 - 1e-12)
+            .collect()
+    };
+    let flux = column("timeseries.csv", "flux_mean");
+    let x = column("particles.csv", "x");
+    // flux_mean is the mean over each row's interval: the rows after 0.5 µs cover it.
+    let rows = &flux[1..];
+    let j = rows.iter().map(|r| r.1).sum::<f64>() / rows.len() as f64;
+    let (first, last) = (x[0], x[x.len() - 1]);
+    let drift = (last.1 - first.1) / (last.0 - first.0);
+    let lag = 1.0 - drift / j;
+    assert!(
+        lag.abs() < 0.01,
+        "drift {drift} m/s against J {j} m/s: lag {lag}"
+    );
 }
 
 /// `"random"` fills the feed region at the set concentration without overlap, the same

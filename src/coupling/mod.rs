@@ -8,8 +8,9 @@
 //!    `F_l = (ρ/Δt) Σ_events ∫ w_l (v − v_p) dV` (paper Eqs. 5, 14, 15; the last event is
 //!    v* itself), plus what the (1 − φ) weighting of the explicit terms kept from the
 //!    interior (`ρ ∫ w_l (−∇·(vv) − ∇p*/ρ) dV`: the advected momentum and the force of
-//!    p*; and `ρ Σ_sub-steps (τ/Δt) ∫ w_l ∇·S/ρ dV`, the random stress's traction), plus
-//!    the imposed gradient's force on the particle's volume, −D V_p;
+//!    p*; `ρ Σ_sub-steps (τ/Δt) ∫ w_l ∇·S/ρ dV`, the random stress's traction; and
+//!    `ρ ∫ w_l b dV`, the drive's, b = |D|/ρ along x: the paper's ∫ φ_l D dV, on the
+//!    volume the grid gives the particle, as the pressure's force is);
 //! 4. the particles advance over Δt with F_l, T_l held, every particle force sub-cycled
 //!    ([`ParticleSystem::advance`]);
 //! 5. corrector ([`FluidSolver::correct`]) with v_p^{n+1} (new V, Ω on the same profiles):
@@ -31,7 +32,6 @@ pub use profile::ParticleProfiles;
 use crate::fluid::{Exchange, FluidSolver, RigidForcing};
 use crate::grid::Grid;
 use crate::operators::Velocity;
-use crate::particles::system::sphere_volume;
 use crate::particles::{Motion, ParticleSystem};
 use crate::vec3::{scale, V3, ZERO};
 
@@ -137,12 +137,19 @@ impl Coupling {
             };
             fluid.predict(accel_x, &self.forcing, Some(&mut hook));
         }
+        // The drive's share: the body acceleration the (1 − φ) weighting kept from each
+        // interior, ρ ∫ w_l b dV (the paper's ∫ φ_l D dV in Eq. 14). On the profile's
+        // volume, not the sphere's: the p* and p' forces act on that volume too, so that
+        // where the pressure is level (the open feed, ∇p' = D) the two cancel and a
+        // particle moves with the fluid. With V_p instead it lagged by
+        // (V_grid − V_p) D / (6πμa), V_grid/V_p = 1 + π²ξ²/(4a²) (5.5 % of the flow at d/4).
+        self.profiles
+            .accumulate_uniform([accel_x, 0.0, 0.0], dt, &mut acc);
         let per_impulse = rho * g.h * g.h * g.h / dt;
         // The hydrodynamic force and torque, held by the particle update (and written to
         // particles.csv from there).
         for (p, (m, l)) in self.system.particles.iter_mut().zip(&acc) {
             p.external_force = scale(*m, per_impulse);
-            p.external_force[0] += rho * accel_x * sphere_volume(p.radius);
             p.external_torque = scale(*l, per_impulse);
         }
         self.system.advance(dt);

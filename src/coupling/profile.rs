@@ -298,6 +298,26 @@ impl ParticleProfiles {
         self.accumulate(acc, |c, i| factor * f[c][i]);
     }
 
+    /// Adds to `acc[l]` Σ w factor value (and its moment) for a `value` uniform in space:
+    /// the share of a body acceleration (the drive) that the (1 − φ) weighting kept
+    /// from the bodies' interiors.
+    pub fn accumulate_uniform(&self, value: V3, factor: f64, acc: &mut [(V3, V3)]) {
+        self.accumulate(acc, |c, _| factor * value[c]);
+    }
+
+    /// ∫ w_l dV over the faces of `component` (m³): the volume on which particle `l` takes
+    /// its share of what the fluid was kept from (its volume as the grid sees it, shared
+    /// where profiles overlap).
+    pub fn share_volume(&self, g: &Grid, l: usize, component: usize) -> f64 {
+        let h3 = g.h * g.h * g.h;
+        self.entries[l]
+            .iter()
+            .filter(|e| usize::from(e.component) == component)
+            .map(|e| e.weight)
+            .sum::<f64>()
+            * h3
+    }
+
     /// acc[l] += (Σ w value, Σ w arm × value) over particle l's faces, value(component,
     /// index) the component of a vector on that face.
     fn accumulate(&self, acc: &mut [(V3, V3)], value: impl Fn(usize, usize) -> f64 + Sync) {

@@ -177,8 +177,9 @@ impl PeriodicBox {
         self.fluid.velocity.u[..len].iter().sum::<f64>() / len as f64
     }
 
-    /// Σ (1 − φ) h³ over the distinct x-faces plus the spheres' volume, m³: what a unit
-    /// body acceleration drives, per unit density.
+    /// Σ (1 − φ) h³ over the distinct x-faces plus the spheres' shares ∫ w dV, m³: what a
+    /// unit body acceleration drives, per unit density (the box's volume, as the shares
+    /// add up to φ).
     pub fn driven_volume(&self) -> f64 {
         let g = &self.fluid.grid;
         let len = g.distinct_planes(Location::FaceX) * g.plane_len();
@@ -186,9 +187,11 @@ impl PeriodicBox {
             .iter()
             .map(|p| 1.0 - p)
             .sum();
-        let spheres = &self.coupling.system.particles;
-        fluid * g.h.powi(3)
-            + spheres.len() as f64 * crate::particles::system::sphere_volume(self.sphere().radius)
+        let spheres = self.coupling.system.particles.len();
+        let shares: f64 = (0..spheres)
+            .map(|l| self.coupling.profiles.share_volume(g, l, 0))
+            .sum();
+        fluid * g.h.powi(3) + shares
     }
 
     /// The spheres' mean force along x, N.
@@ -271,9 +274,8 @@ pub fn held_drag(b: &mut PeriodicBox) -> ArrayDrag {
         .u
         .iter_mut()
         .for_each(|u| *u = MEAN_VELOCITY);
-    // The drive acts on the fluid weighted by 1 − φ and on the sphere's volume V_p: the
-    // momentum it puts in per unit acceleration is ρ (Σ (1 − φ) h³ + V_p), not ρ L³ (the
-    // grid's ∫φ differs from V_p by a few % of V_p).
+    // The drive acts on the fluid weighted by 1 − φ and on each sphere's share of the
+    // rest: the momentum it puts in per unit acceleration is ρ (Σ (1 − φ) h³ + Σ ∫ w dV).
     b.step(0.0);
     let driven = rho * b.driven_volume();
     let mut accel = spheres * stokes * MEAN_VELOCITY / driven;
