@@ -221,8 +221,8 @@ fn released_sphere_enters_the_pore() {
 /// drop is across the membrane), so the drive's push on the sphere and the force of ∇p'
 /// on it cancel, as they do on the fluid it displaces, when both act on the same volume:
 /// the profile's. With the drive on the sphere's own volume V_p instead, it lagged the
-/// flow by (V_grid − V_p) D / (6πμa), 5.5 % of it at d/4 (V_grid/V_p = 1 + π²ξ²/(4a²) =
-/// 1.62), 2.3 % at d/6. No noise; one sphere 3.5d before the feed face, off the pore's
+/// flow by (V_grid − V_p) D over its drag, 5.6 % of it at d/4 (V_grid/V_p = 1 +
+/// π²ξ²/(4a²) = 1.62), 2.4 % at d/6. No noise; one sphere 3.5d before the feed face, off the pore's
 /// axis, where the approach flow's unevenness (e^{−2π x/L_y}) is below 1 %; its mean
 /// drift over 0.5–1 µs against the mean flux: within 1 % (measured −0.3 % at d/4).
 #[test]
@@ -314,7 +314,7 @@ fn random_initial_suspension() {
 }
 
 /// The simple-cubic array at d/6 in the smallest box (L = 4d, 24³ cells): K against
-/// Hasimoto/Sangani–Acrivos. `foulsim validate drag` measures −6.2 % at d/6 (−2.0 % at
+/// Hasimoto/Sangani–Acrivos. `foulsim validate drag` measures −6.0 % at d/6 (−1.85 % at
 /// d/9): a coarse interface makes the sphere look smaller. 10 %: the d/6 check guards
 /// the sign and size of that error, not the d/9 accuracy (which validate checks at 5 %).
 #[test]
@@ -328,7 +328,8 @@ fn array_drag_at_coarse_resolution() {
 
 /// The same array with a half-cell interface (`--set numerics.interface_width=0.5`, its
 /// own sub-steps following): docs/numerics.md measures +0.27 % at d/6 against −6.2 % at
-/// ξ = h. 2 %: what the thinner interface claims, the size of d/9's error at ξ = h.
+/// ξ = h (with the drive on the sphere's own volume; its share adds 0.06 % and 0.2 %).
+/// 2 %: what the thinner interface claims, the size of d/9's error at ξ = h.
 #[test]
 fn array_drag_with_a_half_cell_interface() {
     use foulsim::references::simple_cubic_drag;
@@ -368,8 +369,8 @@ fn lattice_of_eight_is_the_same_array_as_one_sphere() {
 
 /// The simple-cubic array at a deposit-like density (L = 4d/3, c = 0.221; 3³, 2³, 2³
 /// spheres, so that neighbours are distinct particles) at d/6, d/9 and d/12 (24³, 24³, 32³
-/// cells): K is far low at these resolutions (`foulsim validate drag`: −26, −12.5,
-/// −7.5 %), but converges at about second order on Hasimoto/Sangani–Acrivos (within 1 %
+/// cells): K is far low at these resolutions (`foulsim validate drag`: −21.6, −10.1,
+/// −6.0 %), but converges at about second order on Hasimoto/Sangani–Acrivos (within 1 %
 /// of Zick & Homsy here): the extrapolated K within 3 %, the order within 1.5 … 2.5, and
 /// each finer grid closer.
 #[test]

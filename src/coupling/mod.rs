@@ -139,10 +139,11 @@ impl Coupling {
         }
         // The drive's share: the body acceleration the (1 − φ) weighting kept from each
         // interior, ρ ∫ w_l b dV (the paper's ∫ φ_l D dV in Eq. 14). On the profile's
-        // volume, not the sphere's: the p* and p' forces act on that volume too, so that
-        // where the pressure is level (the open feed, ∇p' = D) the two cancel and a
-        // particle moves with the fluid. With V_p instead it lagged by
-        // (V_grid − V_p) D / (6πμa), V_grid/V_p = 1 + π²ξ²/(4a²) (5.5 % of the flow at d/4).
+        // volume, not the sphere's: the pressure's force acts on that volume too, so that
+        // where the true pressure is level (the open feed, where p rises at |D| to offset
+        // the drive) the two cancel and a particle moves with the fluid. With V_p instead
+        // it lagged by (V_grid − V_p)|D| over its drag, V_grid/V_p = 1 + π²ξ²/(4a²): 5.6 %
+        // of the clean flow at d/4.
         self.profiles
             .accumulate_uniform([accel_x, 0.0, 0.0], dt, &mut acc);
         let per_impulse = rho * g.h * g.h * g.h / dt;

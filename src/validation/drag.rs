@@ -528,7 +528,7 @@ pub fn k_range(drags: &[ArrayDrag]) -> (f64, f64) {
 /// moving sphere feels stays well inside what the array's K is checked to.
 pub const SUBCELL_SPREAD_TOLERANCE: f64 = 0.01;
 
-/// The dense array at d/9 (its resolution error, measured −12.5 %; a guard on its size).
+/// The dense array at d/9 (its resolution error, measured −10.1 %; a guard on its size).
 const DENSE_TOLERANCE: f64 = 0.20;
 /// The extrapolated dense-array K: the series' 1 % at this c and the extrapolation's own.
 pub const EXTRAPOLATED_TOLERANCE: f64 = 0.03;
