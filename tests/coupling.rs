@@ -21,10 +21,33 @@ fn setup_projecting(
     omega: V3,
     project_substeps: bool,
 ) -> (FluidSolver, Coupling, RigidForcing) {
+    let d = Scenario::default().particles.diameter;
+    let h = d / 6.0;
+    // Off the grid's symmetry points, so the first moments do not vanish by accident.
+    let centre = [8.03 * d, 2.01 * d, 1.97 * d];
+    let g = Grid::new(96, 24, 24, h);
+    setup_on(
+        g,
+        [16.0 * d, 4.0 * d, 4.0 * d],
+        centre,
+        velocity,
+        omega,
+        project_substeps,
+    )
+}
+
+/// One free sphere (contact forces only) centred at `centre` in the fluid at rest on
+/// grid `g` of side lengths `box_len`, at the paper's fluid and time step, no noise.
+fn setup_on(
+    g: Grid,
+    box_len: [f64; 3],
+    centre: V3,
+    velocity: V3,
+    omega: V3,
+    project_substeps: bool,
+) -> (FluidSolver, Coupling, RigidForcing) {
     let s = Scenario::default();
     let d = s.particles.diameter;
-    let h = d / 6.0;
-    let g = Grid::new(96, 24, 24, h);
     let params = FluidParams {
         density: 1000.0,
         kinematic_viscosity: 1e-6,
@@ -41,24 +64,17 @@ fn setup_projecting(
     let membrane = RigidForcing::none(&g);
     let mut it = Interactions::from_scenario(&s);
     it.terms = Terms::CONTACT_ONLY;
-    // Off the grid's symmetry points, so the first moments do not vanish by accident.
-    let mut p = Particle::new(
-        0,
-        0.5 * d,
-        s.particles.density,
-        [8.03 * d, 2.01 * d, 1.97 * d],
-        velocity,
-    );
+    let mut p = Particle::new(0, 0.5 * d, s.particles.density, centre, velocity);
     p.angular_velocity = omega;
     let system = ParticleSystem::new(
         vec![p],
         it,
         None,
-        [16.0 * d, 4.0 * d, 4.0 * d],
+        box_len,
         ParticleIntegrator::Verlet,
         s.numerics.particle_safety(),
     );
-    let coupling = Coupling::new(&g, system, &membrane, h);
+    let coupling = Coupling::new(&g, system, &membrane, g.h);
     (fluid, coupling, membrane)
 }
 
@@ -117,45 +133,18 @@ fn conserves_momentum(project_substeps: bool) {
 /// 0.22 % of it here.)
 #[test]
 fn the_drive_puts_in_its_whole_momentum() {
-    let s = Scenario::default();
-    let d = s.particles.diameter;
+    let d = Scenario::default().particles.diameter;
     let h = d / 6.0;
-    let g = Grid::periodic(24, 24, 24, h);
-    let dt = 0.4e-9;
-    let params = FluidParams {
-        density: 1000.0,
-        kinematic_viscosity: 1e-6,
-        dt,
-        substeps: 2,
-        project_substeps: true,
-        solid_iterations: 0,
-        pressure_scheme: PressureScheme::Incremental,
-        thermal_energy: 0.0,
-        seed: 1,
-        advection: true,
-    };
-    let mut fluid = FluidSolver::new(g.clone(), params);
-    let membrane = RigidForcing::none(&g);
-    let mut it = Interactions::from_scenario(&s);
-    it.terms = Terms::CONTACT_ONLY;
-    let mut p = Particle::new(
-        0,
-        0.5 * d,
-        s.particles.density,
+    let side = 4.0 * d;
+    let (mut fluid, mut coupling, membrane) = setup_on(
+        Grid::periodic(24, 24, 24, h),
+        [side; 3],
         [2.03 * d, 2.01 * d, 1.97 * d],
         [0.1, 0.02, 0.0],
+        [1e6, 0.0, -2e6],
+        true,
     );
-    p.angular_velocity = [1e6, 0.0, -2e6];
-    let side = 4.0 * d;
-    let system = ParticleSystem::new(
-        vec![p],
-        it,
-        None,
-        [side; 3],
-        ParticleIntegrator::Verlet,
-        s.numerics.particle_safety(),
-    );
-    let mut coupling = Coupling::new(&g, system, &membrane, h);
+    let (g, dt) = (fluid.grid.clone(), fluid.params.dt);
     // The paper's drive, 320 kPa over 1.6 µm, per unit density.
     let b = 2e11 / 1000.0;
     let rho_h3 = 1000.0 * h.powi(3);

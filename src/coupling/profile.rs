@@ -178,11 +178,23 @@ impl ParticleProfiles {
 
     /// ∫ φ_l dV of particle `l` on the grid (its volume as the grid sees it), m³.
     pub fn volume(&self, g: &Grid, l: usize, component: usize) -> f64 {
+        self.integral(g, l, component, |e| e.phi)
+    }
+
+    /// ∫ w_l dV over the faces of `component` (m³): the volume on which particle `l` takes
+    /// its share of what the fluid was kept from (its volume as the grid sees it, shared
+    /// where profiles overlap).
+    pub fn share_volume(&self, g: &Grid, l: usize, component: usize) -> f64 {
+        self.integral(g, l, component, |e| e.weight)
+    }
+
+    /// h³ Σ value(entry) over particle `l`'s faces of `component`.
+    fn integral(&self, g: &Grid, l: usize, component: usize, value: fn(&Entry) -> f64) -> f64 {
         let h3 = g.h * g.h * g.h;
         self.entries[l]
             .iter()
             .filter(|e| usize::from(e.component) == component)
-            .map(|e| e.phi)
+            .map(value)
             .sum::<f64>()
             * h3
     }
@@ -303,19 +315,6 @@ impl ParticleProfiles {
     /// from the bodies' interiors.
     pub fn accumulate_uniform(&self, value: V3, factor: f64, acc: &mut [(V3, V3)]) {
         self.accumulate(acc, |c, _| factor * value[c]);
-    }
-
-    /// ∫ w_l dV over the faces of `component` (m³): the volume on which particle `l` takes
-    /// its share of what the fluid was kept from (its volume as the grid sees it, shared
-    /// where profiles overlap).
-    pub fn share_volume(&self, g: &Grid, l: usize, component: usize) -> f64 {
-        let h3 = g.h * g.h * g.h;
-        self.entries[l]
-            .iter()
-            .filter(|e| usize::from(e.component) == component)
-            .map(|e| e.weight)
-            .sum::<f64>()
-            * h3
     }
 
     /// acc[l] += (Σ w value, Σ w arm × value) over particle l's faces, value(component,
