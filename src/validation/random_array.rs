@@ -185,7 +185,14 @@ pub fn run(options: &Options) -> anyhow::Result<Vec<Row>> {
         rows.extend(rows_of(&all));
     }
     for &phi in &DEPOSIT_FRACTIONS {
-        let one = seeded(phi, options.seed.unwrap_or(1), &RESOLUTIONS, &options.sets)?;
+        let seed = options.seed.unwrap_or(1);
+        // These rows are reported, not checked: an arrangement that this seed's compression
+        // cannot build is said and skipped, not fatal to the checked rows above.
+        if let Err(e) = hard_spheres(count_for(phi, SIDE), SIDE, seed) {
+            eprintln!("random-array: c = {phi} with seed {seed} not run: {e:#}");
+            continue;
+        }
+        let one = seeded(phi, seed, &RESOLUTIONS, &options.sets)?;
         rows.extend(reported_rows(&one));
     }
     Ok(rows)
@@ -308,6 +315,16 @@ mod tests {
         assert_eq!(a, hard_spheres(n, SIDE, 1).unwrap());
         assert_ne!(a, hard_spheres(n, SIDE, 2).unwrap());
         assert!(hard_spheres(count_for(0.7, SIDE), SIDE, 1).is_err());
+    }
+
+    /// Seed 2's compression cannot build c = 0.4 in the 4d cube (the deposit row that
+    /// `run` then skips with a note, keeping the checked rows), while seed 1's can.
+    #[test]
+    fn a_deposit_arrangement_may_not_fit() {
+        let count = count_for(DEPOSIT_FRACTIONS[0], SIDE);
+        assert!(hard_spheres(count, SIDE, 1).is_ok());
+        let e = hard_spheres(count, SIDE, 2).unwrap_err();
+        assert!(e.to_string().contains("do not fit"), "{e}");
     }
 
     /// One seed's rows: its own extrapolated value with no error bar, so the check's
