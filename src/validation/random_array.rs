@@ -157,9 +157,20 @@ pub struct Seeded {
 /// scenario settings `sets`.
 pub fn seeded(phi: f64, seed: u64, resolutions: &[u32], sets: &[String]) -> anyhow::Result<Seeded> {
     let fractions = hard_spheres(count_for(phi, SIDE), SIDE, seed)?;
+    seeded_arrangement(seed, &fractions, resolutions, sets)
+}
+
+/// An arrangement already built (sphere centres as fractions of the side; `seed` names it)
+/// run at `resolutions`.
+fn seeded_arrangement(
+    seed: u64,
+    fractions: &[V3],
+    resolutions: &[u32],
+    sets: &[String],
+) -> anyhow::Result<Seeded> {
     let runs = resolutions
         .iter()
-        .map(|&cpd| Ok((cpd, arrangement_drag(cpd, SIDE, &fractions, sets)?)))
+        .map(|&cpd| Ok((cpd, arrangement_drag(cpd, SIDE, fractions, sets)?)))
         .collect::<anyhow::Result<Vec<_>>>()?;
     let extrapolated = super::drag::extrapolate_runs(&runs);
     Ok(Seeded {
@@ -188,11 +199,14 @@ pub fn run(options: &Options) -> anyhow::Result<Vec<Row>> {
         let seed = options.seed.unwrap_or(1);
         // These rows are reported, not checked: an arrangement that this seed's compression
         // cannot build is said and skipped, not fatal to the checked rows above.
-        if let Err(e) = hard_spheres(count_for(phi, SIDE), SIDE, seed) {
-            eprintln!("random-array: c = {phi} with seed {seed} not run: {e:#}");
-            continue;
-        }
-        let one = seeded(phi, seed, &RESOLUTIONS, &options.sets)?;
+        let fractions = match hard_spheres(count_for(phi, SIDE), SIDE, seed) {
+            Ok(fractions) => fractions,
+            Err(e) => {
+                eprintln!("random-array: c = {phi} with seed {seed} not run: {e:#}");
+                continue;
+            }
+        };
+        let one = seeded_arrangement(seed, &fractions, &RESOLUTIONS, &options.sets)?;
         rows.extend(reported_rows(&one));
     }
     Ok(rows)
